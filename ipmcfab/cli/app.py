@@ -1,0 +1,109 @@
+"""The typer application, user-error handling, and the terminal side of progress.
+
+Commands live in one module per family (``cli/shape.py``, ``cli/slice.py``, ...) and attach
+themselves to :data:`app`. Every user error -- an :class:`~ipmcfab.errors.IpmcfabError` or a
+pydantic ``ValidationError`` -- becomes one line on stderr and exit status 2.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import sys
+from collections.abc import Iterator
+from typing import Any
+
+import typer
+import typer.core
+from pydantic import ValidationError
+from rich.progress import BarColumn, Progress, TaskID, TextColumn, TimeElapsedColumn
+
+from ipmcfab import __version__
+from ipmcfab.errors import IpmcfabError
+from ipmcfab.progress import ProgressCallback
+from ipmcfab.specs.base import format_validation_error
+
+__all__ = ["app", "USER_ERROR", "fail", "print_json", "progress_bar"]
+
+#: Exit status for anything the user can fix.
+USER_ERROR = 2
+
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+class _UserErrorGroup(typer.core.TyperGroup):
+    """Top-level group that turns library errors into one line and exit status 2."""
+
+    def invoke(self, ctx: typer.Context) -> Any:
+        try:
+            return super().invoke(ctx)
+        except IpmcfabError as exc:
+            typer.echo(f"error: {_one_line(str(exc))}", err=True)
+            raise typer.Exit(USER_ERROR) from None
+        except ValidationError as exc:
+            typer.echo(f"error: {_one_line(format_validation_error(exc))}", err=True)
+            raise typer.Exit(USER_ERROR) from None
+
+
+app = typer.Typer(
+    cls=_UserErrorGroup,
+    name="ipmcfab",
+    help="From a parametric IPMC actuator design to a printed, plated, moving soft robot.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+    rich_markup_mode=None,
+)
+
+
+def _version(value: bool) -> None:
+    if value:
+        typer.echo(f"ipmcfab {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: bool = typer.Option(
+        False, "--version", callback=_version, is_eager=True, help="Print the version and exit."
+    ),
+) -> None:
+    """ipmcfab: geometry, slicing, chemistry, dynamics and gait learning for printed IPMCs."""
+
+
+def fail(message: str) -> None:
+    """Print ``message`` as a user error and exit with status 2 (for CLI-only checks)."""
+    typer.echo(f"error: {_one_line(message)}", err=True)
+    raise typer.Exit(USER_ERROR)
+
+
+def print_json(obj: Any) -> None:
+    """Print ``obj`` as one JSON object on stdout."""
+    sys.stdout.write(json.dumps(obj, sort_keys=False, default=float) + "\n")
+
+
+@contextlib.contextmanager
+def progress_bar(description: str, enabled: bool = True) -> Iterator[ProgressCallback]:
+    """Yield a :data:`~ipmcfab.progress.ProgressCallback` that drives a rich bar on stderr.
+
+    With ``enabled=False`` (for ``--json`` output) the callback does nothing.
+    """
+    if not enabled:
+        yield lambda done, total, label: None
+        return
+    columns = (TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"), TimeElapsedColumn())
+    with Progress(*columns, transient=True, console=_stderr_console()) as bar:
+        task: TaskID = bar.add_task(description, total=None)
+
+        def update(done: int, total: int, label: str) -> None:
+            bar.update(task, completed=done, total=total, description=label or description)
+
+        yield update
+
+
+def _stderr_console() -> Any:
+    from rich.console import Console
+
+    return Console(stderr=True)

@@ -1,0 +1,3 @@
+"""`ipmcfab` commands: build."""
+
+from __future__ import annotations

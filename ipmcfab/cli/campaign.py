@@ -1,0 +1,3 @@
+"""`ipmcfab` commands: campaign."""
+
+from __future__ import annotations

@@ -1,0 +1,3 @@
+"""`ipmcfab` commands: dynamics."""
+
+from __future__ import annotations

@@ -1,0 +1,3 @@
+"""`ipmcfab` commands: learning."""
+
+from __future__ import annotations

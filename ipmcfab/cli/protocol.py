@@ -1,0 +1,3 @@
+"""`ipmcfab` commands: protocol."""
+
+from __future__ import annotations

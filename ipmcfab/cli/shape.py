@@ -1,0 +1,3 @@
+"""`ipmcfab` commands: shape."""
+
+from __future__ import annotations

@@ -1,0 +1,3 @@
+"""`ipmcfab` commands: slice."""
+
+from __future__ import annotations

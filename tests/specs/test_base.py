@@ -1,0 +1,79 @@
+"""Spec loading, overrides and provenance."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from pydantic import Field
+
+from ipmcfab.errors import SpecError
+from ipmcfab.specs.base import Provenanced, Spec, apply_overrides, load_spec, load_toml
+
+
+class _Box(Spec):
+    width_mm: float = Field(gt=0)
+    depth_mm: float = Field(default=1.0, gt=0)
+
+
+class _Constants(Provenanced):
+    rate: float
+
+
+def _write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "spec.toml"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def test_load_valid_spec(tmp_path: Path) -> None:
+    spec = load_spec(_Box, _write(tmp_path, "width_mm = 2.5\n"))
+    assert spec.width_mm == 2.5 and spec.depth_mm == 1.0
+
+
+@pytest.mark.parametrize(
+    ("text", "fragment"),
+    [
+        ("", "empty"),
+        ("width_mm = ", "malformed TOML"),
+        ("width_mm = -1\n", "width_mm: Input should be greater than 0"),
+        ("width_mm = 1\ncolour = 3\n", "colour: unknown field"),
+        ("depth_mm = 1\n", "width_mm: Field required"),
+    ],
+)
+def test_bad_specs_give_one_line_naming_file_and_field(
+    tmp_path: Path, text: str, fragment: str
+) -> None:
+    path = _write(tmp_path, text)
+    with pytest.raises(SpecError) as info:
+        load_spec(_Box, path)
+    message = str(info.value)
+    assert str(path) in message and fragment in message and "\n" not in message
+
+
+def test_missing_file_is_a_spec_error(tmp_path: Path) -> None:
+    with pytest.raises(SpecError, match="no such file"):
+        load_toml(tmp_path / "absent.toml")
+
+
+def test_overrides_reach_nested_tables_and_parse_literals() -> None:
+    data = apply_overrides({"a": {"b": 1}, "c": "x"}, ["a.b=2.5", "c=true", "d=word"])
+    assert data == {"a": {"b": 2.5}, "c": True, "d": "word"}
+
+
+def test_override_without_equals_is_refused() -> None:
+    with pytest.raises(SpecError, match="key=value"):
+        apply_overrides({}, ["width_mm"])
+
+
+def test_overrides_are_validated(tmp_path: Path) -> None:
+    with pytest.raises(SpecError, match="width_mm"):
+        load_spec(_Box, _write(tmp_path, "width_mm = 2\n"), ["width_mm=0"])
+
+
+def test_provenance_required_for_every_constant() -> None:
+    assert _Constants(rate=1.0, provenance={"rate": "source: paper"}).rate == 1.0
+    with pytest.raises(ValueError, match="no entry for rate"):
+        _Constants(rate=1.0, provenance={})
+    with pytest.raises(ValueError, match="must start with"):
+        _Constants(rate=1.0, provenance={"rate": "because"})

@@ -1,0 +1,27 @@
+"""Atomic writes leave no partial file or folder behind."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from ipmcfab.io import atomic_directory, atomic_write_text
+
+
+def test_atomic_write_replaces_whole_file(tmp_path: Path) -> None:
+    path = atomic_write_text(tmp_path / "a.txt", "one")
+    atomic_write_text(path, "two")
+    assert path.read_text() == "two"
+    assert [p.name for p in tmp_path.iterdir()] == ["a.txt"]
+
+
+def test_failed_directory_build_leaves_previous_output(tmp_path: Path) -> None:
+    final = tmp_path / "out"
+    with atomic_directory(final) as tmp:
+        (tmp / "x").write_text("first")
+    with pytest.raises(RuntimeError), atomic_directory(final) as tmp:
+        (tmp / "x").write_text("partial")
+        raise RuntimeError("boom")
+    assert (final / "x").read_text() == "first"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
