@@ -36,7 +36,7 @@ def _one_line(text: str) -> str:
 class _UserErrorGroup(typer.core.TyperGroup):
     """Top-level group that turns library errors into one line and exit status 2."""
 
-    def invoke(self, ctx: typer.Context) -> Any:
+    def invoke(self, ctx: Any) -> Any:  # typer.Context; its base class is private
         try:
             return super().invoke(ctx)
         except IpmcfabError as exc:
@@ -93,7 +93,12 @@ def progress_bar(description: str, enabled: bool = True) -> Iterator[ProgressCal
     if not enabled:
         yield lambda done, total, label: None
         return
-    columns = (TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"), TimeElapsedColumn())
+    columns = (
+        TextColumn("{task.description}"),
+        BarColumn(),
+        TextColumn("{task.completed}/{task.total}"),
+        TimeElapsedColumn(),
+    )
     with Progress(*columns, transient=True, console=_stderr_console()) as bar:
         task: TaskID = bar.add_task(description, total=None)
 
