@@ -27,9 +27,19 @@ ALLOWED: dict[str, set[str]] = {
     "process": {"geometry", "slicer"},
     "estimate": {"geometry"},
     "dynamics": {"estimate"},
-    "learning": {"dynamics"},
-    "cli": {"geometry", "slicer", "process", "estimate", "dynamics", "learning", "report"},
-    "report": {"geometry", "slicer", "process", "estimate", "dynamics", "learning"},
+    "measure": set(),
+    "learning": {"dynamics", "estimate", "measure"},
+    "build": {"geometry", "slicer", "process", "estimate", "dynamics", "learning", "measure"},
+    "cli": {
+        "geometry",
+        "slicer",
+        "process",
+        "estimate",
+        "dynamics",
+        "learning",
+        "measure",
+        "build",
+    },
 }
 
 
