@@ -7,6 +7,7 @@ from ipmcfab.cli import (  # noqa: F401  (imported for their commands)
     build,
     campaign,
     dynamics,
+    estimate,
     learning,
     protocol,
     shape,

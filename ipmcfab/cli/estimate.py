@@ -1,0 +1,3 @@
+"""`ipmcfab` commands: estimate."""
+
+from __future__ import annotations
