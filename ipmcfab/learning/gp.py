@@ -1,0 +1,218 @@
+"""Gaussian-process regression (paper Eqs. 9-11; Rasmussen and Williams 2006, Alg. 2.1).
+
+``GaussianProcess(kernel).fit(X, y)`` learns the kernel's log hyperparameters and the noise
+variance by maximising the log marginal likelihood from several starts, then caches the Cholesky
+factor ``L_`` and ``alpha_``; ``predict(X)`` gives the posterior mean and standard deviation of
+the latent function (noise excluded). A prior mean function ``m(X)`` is subtracted before the fit
+and added back to the prediction, which is Eq. 9; with ``m = 0`` it is Eq. 10.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Literal, overload
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.linalg import cho_solve, cholesky, solve_triangular
+from scipy.optimize import minimize
+
+from ipmcfab.errors import OptimizerError
+from ipmcfab.learning.kernels import Kernel
+
+__all__ = ["GaussianProcess", "MeanFunction"]
+
+FloatArray = NDArray[np.float64]
+#: A prior mean: inputs (n, d) -> values (n,), in the units of y.
+MeanFunction = Callable[[FloatArray], FloatArray]
+
+# Added to the diagonal so that duplicate inputs never make the Cholesky factor fail.
+_JITTER = 1e-10
+_LOG_2PI = float(np.log(2.0 * np.pi))
+
+
+def _as_inputs(X: FloatArray, name: str = "X") -> FloatArray:
+    X = np.asarray(X, dtype=float)
+    if X.ndim == 1:
+        X = X[None, :]
+    if X.ndim != 2:
+        raise OptimizerError(f"{name} must be (n, d), got shape {X.shape}")
+    if not np.all(np.isfinite(X)):
+        raise OptimizerError(f"{name} contains NaN or infinite values")
+    return X
+
+
+class GaussianProcess:
+    """GP regression with a pluggable kernel, a learned noise variance and a prior mean.
+
+    Args:
+        kernel: covariance function (:class:`~ipmcfab.learning.kernels.Kernel`); its current
+            hyperparameters are the first start of the likelihood maximisation.
+        mean: prior mean ``m(X)`` (n, d) -> (n,); ``None`` is zero.
+        noise_variance: initial sigma_w^2 of Eq. 11, in (normalised) output units squared.
+        noise_variance_bounds: (lo, hi) of sigma_w^2.
+        optimize: learn the hyperparameters in ``fit`` (False keeps the given ones).
+        n_restarts: random starts (uniform in the log bounds) besides the kernel's own.
+        normalize_y: subtract the mean and divide by the standard deviation of ``y - m(X)``
+            before fitting, so the hyperparameter bounds are scale-free.
+        seed: seed of the random starts (the same seed and data give the same fit).
+    """
+
+    def __init__(
+        self,
+        kernel: Kernel,
+        mean: MeanFunction | None = None,
+        noise_variance: float = 1e-2,
+        noise_variance_bounds: tuple[float, float] = (1e-6, 1.0),
+        optimize: bool = True,
+        n_restarts: int = 3,
+        normalize_y: bool = True,
+        seed: int = 0,
+    ) -> None:
+        lo, hi = noise_variance_bounds
+        if not (0 < lo < hi):
+            raise OptimizerError(f"noise_variance_bounds must satisfy 0 < lo < hi, got {lo}, {hi}")
+        if not (noise_variance > 0 and np.isfinite(noise_variance)):
+            raise OptimizerError(f"noise_variance must be > 0, got {noise_variance}")
+        if n_restarts < 0:
+            raise OptimizerError(f"n_restarts must be >= 0, got {n_restarts}")
+        self.kernel = kernel
+        self.mean = mean
+        self.noise_variance = float(noise_variance)
+        self.noise_variance_bounds = (float(lo), float(hi))
+        self.optimize = optimize
+        self.n_restarts = int(n_restarts)
+        self.normalize_y = normalize_y
+        self.seed = seed
+
+    # --- likelihood -------------------------------------------------------------------------
+    def _prior_mean(self, X: FloatArray) -> FloatArray:
+        if self.mean is None:
+            return np.zeros(len(X))
+        m = np.asarray(self.mean(X), dtype=float).reshape(-1)
+        if m.shape != (len(X),) or not np.all(np.isfinite(m)):
+            raise OptimizerError("the prior mean function must return (n,) finite values")
+        return m
+
+    def _neg_lml(self, theta: FloatArray, X: FloatArray, y: FloatArray) -> tuple[float, FloatArray]:
+        """Negative log marginal likelihood and its gradient in log space (Alg. 2.1)."""
+        kernel = self.kernel.with_theta(theta[:-1])
+        noise = float(np.exp(theta[-1]))
+        n = len(X)
+        K = kernel(X, X) + (noise + _JITTER) * np.eye(n)
+        try:
+            L = cholesky(K, lower=True)  # line 2: L = cholesky(K + sigma_n^2 I)
+        except np.linalg.LinAlgError:
+            return 1e25, np.zeros_like(theta)
+        alpha = cho_solve((L, True), y)  # line 3: alpha = L^T \ (L \ y)
+        # line 7: log p(y|X) = -y^T alpha / 2 - sum log L_ii - n/2 log 2 pi
+        lml = -0.5 * y @ alpha - np.log(np.diag(L)).sum() - 0.5 * n * _LOG_2PI
+        # R&W Eq. 5.9: d lml / d theta_j = tr((alpha alpha^T - K^-1) dK/dtheta_j) / 2
+        W = np.outer(alpha, alpha) - cho_solve((L, True), np.eye(n))
+        dK = np.concatenate([kernel.gradient(X), noise * np.eye(n)[..., None]], axis=-1)
+        grad = 0.5 * np.einsum("ij,jik->k", W, dK)
+        return float(-lml), -grad
+
+    def log_marginal_likelihood(self, theta: FloatArray | None = None) -> float:
+        """log p(y | X, theta) of the fitted data (normalised y); ``theta`` defaults to the fit."""
+        if not hasattr(self, "X_train_"):
+            raise OptimizerError("log_marginal_likelihood needs fit() first")
+        theta = self.theta_ if theta is None else np.asarray(theta, dtype=float)
+        return -self._neg_lml(theta, self.X_train_, self._y_normalised)[0]
+
+    # --- fit / predict ----------------------------------------------------------------------
+    def fit(self, X: FloatArray, y: FloatArray) -> GaussianProcess:
+        """Learn hyperparameters (if ``optimize``) and cache the factorisation; returns self.
+
+        Args:
+            X: (n, d) training inputs.
+            y: (n,) observations.
+        """
+        X = _as_inputs(X)
+        y = np.asarray(y, dtype=float).reshape(-1)
+        if y.shape != (len(X),):
+            raise OptimizerError(f"y must have one value per row of X ({len(X)}), got {y.shape}")
+        if not np.all(np.isfinite(y)):
+            raise OptimizerError("y contains NaN or infinite values")
+        if len(X) == 0:
+            raise OptimizerError("fit needs at least one observation")
+        residual = y - self._prior_mean(X)
+        offset, scale = 0.0, 1.0
+        if self.normalize_y:
+            offset = float(residual.mean())
+            spread = float(residual.std())
+            scale = spread if spread > 1e-12 * max(1.0, abs(offset)) else 1.0
+        y_norm = (residual - offset) / scale
+
+        theta0 = np.append(self.kernel.theta, np.log(self.noise_variance))
+        bounds = np.vstack([self.kernel.bounds, np.log(self.noise_variance_bounds)[None, :]])
+        theta0 = np.clip(theta0, bounds[:, 0], bounds[:, 1])
+        best_theta = theta0
+        if self.optimize and len(X) >= 2:
+            rng = np.random.default_rng(self.seed)
+            starts = np.vstack(
+                [theta0, rng.uniform(bounds[:, 0], bounds[:, 1], (self.n_restarts, len(theta0)))]
+            )
+            best_value = np.inf
+            for start in starts:
+                result = minimize(
+                    self._neg_lml,
+                    start,
+                    args=(X, y_norm),
+                    jac=True,
+                    method="L-BFGS-B",
+                    bounds=bounds,
+                )
+                if result.fun < best_value:
+                    best_value, best_theta = float(result.fun), np.asarray(result.x)
+
+        self.theta_ = best_theta
+        self.kernel_ = self.kernel.with_theta(best_theta[:-1])
+        self.noise_variance_ = float(np.exp(best_theta[-1]))
+        self.X_train_ = X
+        self.y_train_ = y
+        self.y_offset_ = offset
+        self.y_scale_ = scale
+        self._y_normalised = y_norm
+        K = self.kernel_(X, X) + (self.noise_variance_ + _JITTER) * np.eye(len(X))
+        try:
+            self.L_ = cholesky(K, lower=True)
+        except np.linalg.LinAlgError as exc:
+            raise OptimizerError("the covariance matrix is not positive definite") from exc
+        self.alpha_ = cho_solve((self.L_, True), y_norm)
+        self.log_marginal_likelihood_value_ = -self._neg_lml(best_theta, X, y_norm)[0]
+        return self
+
+    @overload
+    def predict(
+        self, X: FloatArray, return_std: Literal[True] = ...
+    ) -> tuple[FloatArray, FloatArray]: ...
+
+    @overload
+    def predict(self, X: FloatArray, return_std: Literal[False]) -> tuple[FloatArray, None]: ...
+
+    def predict(
+        self, X: FloatArray, return_std: bool = True
+    ) -> tuple[FloatArray, FloatArray | None]:
+        """Posterior mean and standard deviation of the latent function at ``X``.
+
+        Args:
+            X: (m, d) inputs.
+            return_std: compute the standard deviation (else the second value is ``None``).
+
+        Returns:
+            ``(mean (m,), std (m,) or None)`` in the units of y; before ``fit`` the prior.
+        """
+        X = _as_inputs(X)
+        prior = self._prior_mean(X)
+        if not hasattr(self, "L_"):
+            std = np.sqrt(self.kernel.diag(X)) if return_std else None
+            return prior, std
+        K_star = self.kernel_(X, self.X_train_)  # (m, n)
+        # line 4: f* = k*^T alpha (plus the prior mean and the normalisation, Eq. 9)
+        mean = prior + self.y_offset_ + self.y_scale_ * (K_star @ self.alpha_)
+        if not return_std:
+            return mean, None
+        v = solve_triangular(self.L_, K_star.T, lower=True)  # line 5: v = L \ k*
+        var = self.kernel_.diag(X) - np.einsum("ij,ij->j", v, v)  # line 6: V[f*] = k** - v^T v
+        return mean, self.y_scale_ * np.sqrt(np.maximum(var, 0.0))
