@@ -1,3 +1,42 @@
-"""`ipmcfab` commands: estimate."""
+"""`ipmcfab estimate`: actuator parameters from geometry, in a Table-1-like table."""
 
 from __future__ import annotations
+
+import typer
+
+from ipmcfab.cli.app import app, print_json
+from ipmcfab.estimate.report import DEFAULT_LEG, estimate_input
+from ipmcfab.estimate.table import format_parameter_table
+
+__all__ = ["estimate"]
+
+
+@app.command()
+def estimate(
+    source: str = typer.Argument(
+        ...,
+        metavar="INPUT",
+        help="Shape or robot preset name, a spec file (.toml), or a mesh with face groups.",
+    ),
+    set_: list[str] = typer.Option(
+        [], "--set", help="Override a spec field: key=value (repeatable)."
+    ),
+    material: str | None = typer.Option(
+        None, "--material", help="Material whose [electromechanical] constants to use."
+    ),
+    leg: str = typer.Option(
+        DEFAULT_LEG,
+        "--leg",
+        help="Leg a lone linear actuator carries for m1, b and c ('none' for a bare body).",
+    ),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+) -> None:
+    """Estimate R, C, tau, omega_c, m1, m2, b, c, k and alpha of a part or of a robot's parts.
+
+    For a robot, the measured Table 1 rows of the actuators it uses follow its estimates.
+    """
+    report = estimate_input(source, tuple(set_), material, None if leg.lower() == "none" else leg)
+    if as_json:
+        print_json(report.as_dict())
+        return
+    typer.echo(format_parameter_table(report.rows))

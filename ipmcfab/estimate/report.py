@@ -1,0 +1,94 @@
+"""``ipmcfab estimate``'s library side: estimate a part or a robot named on the command line.
+
+A robot spec (``kind = "robot"``) gives one estimated row per body and leg of its chain and,
+side by side, the measured Table 1 rows of the actuators it would use; a part gives its own
+row (a lone linear actuator carries a gripper at its end, ``leg``, for m1, b and c, as in the
+paper's test with an attached gripper, Fig. 5b2).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+from ipmcfab.errors import SpecError
+from ipmcfab.estimate.constants import load_constants
+from ipmcfab.estimate.part_estimate import PartEstimate, estimate_part
+from ipmcfab.estimate.robot import estimate_robot, part_material
+from ipmcfab.estimate.table import ParameterRow, parameter_table, rows_from_part
+from ipmcfab.geometry.part import Part
+from ipmcfab.resources import find_preset
+from ipmcfab.specs.base import load_spec, load_toml
+from ipmcfab.specs.robot import RobotSpec
+
+__all__ = ["EstimateReport", "estimate_input", "DEFAULT_LEG"]
+
+#: The leg a lone linear actuator is estimated with (for m1, b and c).
+DEFAULT_LEG = "gripper"
+
+
+@dataclass(frozen=True)
+class EstimateReport:
+    """What ``ipmcfab estimate`` prints: the estimated parts and a Table-1-like table."""
+
+    input: str
+    kind: Literal["part", "robot"]
+    parts: tuple[PartEstimate, ...]
+    rows: tuple[ParameterRow, ...]
+
+    def as_dict(self) -> dict[str, Any]:
+        """Return the report as a JSON-ready dict."""
+        return {
+            "input": self.input,
+            "kind": self.kind,
+            "parts": [p.as_dict() for p in self.parts],
+            "rows": [r.as_dict() for r in self.rows],
+        }
+
+
+def _load_part(name_or_path: str, overrides: tuple[str, ...]) -> Part:
+    from ipmcfab.geometry import load_input
+
+    loaded = load_input(name_or_path, overrides)
+    if not isinstance(loaded, Part):
+        raise SpecError(f"{name_or_path}: expected a part, got {type(loaded).__name__}")
+    return loaded
+
+
+def estimate_input(
+    name_or_path: str,
+    overrides: tuple[str, ...] = (),
+    material: str | None = None,
+    leg: str | None = DEFAULT_LEG,
+) -> EstimateReport:
+    """Estimate the part or robot ``name_or_path`` (a preset name or a spec/mesh path).
+
+    overrides : ``--set key=value`` for the spec. material : use this material's constants
+    instead of the one the part names. leg : part a lone linear actuator carries (None: none).
+    """
+    path = _spec_path(name_or_path)
+    if path is not None and load_toml(path).get("kind") == "robot":
+        robot = load_spec(RobotSpec, path, overrides)
+        est = estimate_robot(robot, path, material)
+        rows = parameter_table(robot, path, material)
+        return EstimateReport(str(name_or_path), "robot", (est.body, est.leg), rows)
+    part = _load_part(name_or_path, overrides)
+    estimate = estimate_part(part, load_constants(material or part_material(part)))
+    leg_estimate = None
+    if estimate.stiffness is not None and leg is not None:
+        leg_part = _load_part(leg, ())
+        leg_estimate = estimate_part(leg_part, load_constants(material or part_material(leg_part)))
+    rows = rows_from_part(estimate, leg_estimate)
+    if leg_estimate is not None:
+        rows += rows_from_part(leg_estimate)
+    parts = (estimate,) if leg_estimate is None else (estimate, leg_estimate)
+    return EstimateReport(str(name_or_path), "part", parts, rows)
+
+
+def _spec_path(name_or_path: str) -> Path | None:
+    """Return the TOML spec ``name_or_path`` names, or None for a mesh file."""
+    candidate = Path(name_or_path)
+    if candidate.suffix and candidate.suffix.lower() != ".toml":
+        return None
+    return find_preset(name_or_path)
