@@ -1,0 +1,276 @@
+"""Bringing a user's mesh in: load STL/OBJ/PLY/3MF, repair what can be repaired, check it.
+
+Repairs, in order: merge duplicate vertices, drop degenerate and duplicate faces, fill small
+holes (boundary loops of at most ``max_hole_edges`` edges, closed by a fan around their
+centroid), make the winding consistent within each body, and turn inside-out bodies right way
+out. A mesh that is still not a closed, consistently wound solid of positive volume is refused
+with a :class:`~ipmcfab.errors.MeshError` that says what is wrong.
+
+trimesh's hole filling and winding repair need networkx, which ipmcfab does not depend on, so
+both are done here with numpy and scipy's sparse graph routines.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+import trimesh
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import breadth_first_order, connected_components
+
+from ipmcfab.errors import MeshError
+from ipmcfab.geometry.part import UNPLATED, ElectrodeRegion, Part
+from ipmcfab.geometry.threemf import read_threemf
+
+__all__ = ["MESH_SUFFIXES", "import_mesh", "load_mesh_file", "repair_mesh", "RepairLog"]
+
+MESH_SUFFIXES = (".stl", ".obj", ".ply", ".3mf")
+
+
+class RepairLog(list[str]):
+    """The repairs made to a mesh, one sentence each."""
+
+
+def load_mesh_file(path: str | Path) -> trimesh.Trimesh:
+    """Read a mesh file as one trimesh (mm), faces in file order, nothing merged yet."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in MESH_SUFFIXES:
+        raise MeshError(
+            f"{path}: unsupported mesh format {suffix!r}: use {', '.join(MESH_SUFFIXES)}"
+        )
+    if not path.is_file():
+        raise MeshError(f"{path}: no such file")
+    if suffix == ".3mf":
+        parts = [mesh for _, mesh in read_threemf(path)]
+        joined = trimesh.util.concatenate(parts) if len(parts) > 1 else parts[0]
+        if not isinstance(joined, trimesh.Trimesh):
+            raise MeshError(f"{path}: holds no triangle mesh")
+        mesh = joined
+    else:
+        try:
+            loaded = trimesh.load(path, file_type=suffix[1:], force="mesh", process=False)
+        except Exception as exc:  # trimesh raises many types for a corrupt file
+            raise MeshError(f"{path}: cannot read {suffix[1:].upper()}: {exc}") from exc
+        if not isinstance(loaded, trimesh.Trimesh):
+            raise MeshError(f"{path}: holds no triangle mesh")
+        mesh = loaded
+    if len(mesh.faces) == 0:
+        raise MeshError(f"{path}: the mesh has no triangles")
+    if not np.isfinite(mesh.vertices).all():
+        raise MeshError(f"{path}: the mesh has NaN or infinite vertex coordinates")
+    return mesh
+
+
+def _fill_small_holes(mesh: trimesh.Trimesh, max_hole_edges: int) -> tuple[trimesh.Trimesh, int]:
+    """Close boundary loops of at most ``max_hole_edges`` edges; return the mesh and the count."""
+    faces = np.asarray(mesh.faces)
+    directed = np.vstack([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    key = np.sort(directed, axis=1)
+    _, inverse, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    boundary = directed[counts[inverse.ravel()] == 1]
+    if not len(boundary):
+        return mesh, 0
+    following = dict(zip(boundary[:, 0].tolist(), boundary[:, 1].tolist(), strict=False))
+    if len(following) != len(boundary):  # a vertex starts two open edges: not a simple hole
+        return mesh, 0
+    vertices = [np.asarray(mesh.vertices)]
+    new_faces = [faces]
+    seen: set[int] = set()
+    filled = 0
+    next_vertex = len(mesh.vertices)
+    for start in following:
+        if start in seen:
+            continue
+        loop = [start]
+        seen.add(start)
+        while following.get(loop[-1], start) != start and len(loop) <= max_hole_edges:
+            nxt = following.get(loop[-1])
+            if nxt is None or nxt in seen:
+                break
+            loop.append(nxt)
+            seen.add(nxt)
+        if following.get(loop[-1]) != start or len(loop) > max_hole_edges:
+            continue
+        ring = np.array(loop)
+        centre = np.asarray(mesh.vertices)[ring].mean(axis=0)
+        vertices.append(centre[None, :])
+        # The hole's edges run u -> v in their faces; the patch must run v -> u.
+        new_faces.append(np.stack([np.roll(ring, -1), ring, np.full(len(ring), next_vertex)], 1))
+        next_vertex += 1
+        filled += 1
+    if not filled:
+        return mesh, 0
+    patched = trimesh.Trimesh(np.vstack(vertices), np.vstack(new_faces), process=False)
+    return patched, filled
+
+
+def _fix_winding(mesh: trimesh.Trimesh) -> int:
+    """Flip faces so neighbours agree on orientation; return the number flipped."""
+    adjacency = np.asarray(mesh.face_adjacency)
+    if not len(adjacency):
+        return 0
+    edges = np.asarray(mesh.face_adjacency_edges)
+    faces = np.asarray(mesh.faces)
+
+    def runs_forward(face: np.ndarray) -> np.ndarray:
+        tri = faces[face]
+        nxt = np.roll(tri, -1, axis=1)
+        return ((tri == edges[:, [0]]) & (nxt == edges[:, [1]])).any(axis=1)
+
+    # Neighbours are consistent when they traverse their shared edge in opposite directions.
+    flip_needed = runs_forward(adjacency[:, 0]) == runs_forward(adjacency[:, 1])
+    n = len(faces)
+    graph = coo_matrix(
+        (flip_needed.astype(np.int8) + 1, (adjacency[:, 0], adjacency[:, 1])), shape=(n, n)
+    ).tocsr()
+    graph = (graph + graph.T).tocsr()
+    _, labels = connected_components(graph, directed=False)
+    parity = [False] * n
+    for label in np.unique(labels):
+        root = int(np.flatnonzero(labels == label)[0])
+        order, pred = breadth_first_order(graph, root, directed=False, return_predecessors=True)
+        children = order[1:]
+        parents = pred[children]
+        # A face flips relative to its BFS parent when the edge between them says so.
+        edge_flip = (np.asarray(graph[parents, children]).ravel() == 2).tolist()
+        for node, parent, flip in zip(children.tolist(), parents.tolist(), edge_flip, strict=True):
+            parity[node] = parity[parent] ^ flip
+    flip_mask = np.array(parity, dtype=bool)
+    if flip_mask.any():
+        flipped = faces.copy()
+        flipped[flip_mask] = flipped[flip_mask][:, ::-1]
+        mesh.faces = flipped
+    return int(flip_mask.sum())
+
+
+def _fix_inside_out(mesh: trimesh.Trimesh) -> int:
+    """Invert each body whose signed volume is negative; return the number inverted."""
+    n_bodies, labels = connected_components(_face_graph(mesh), directed=False)
+    tri = np.asarray(mesh.triangles)
+    signed = np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])) / 6
+    volume = np.bincount(labels, weights=signed, minlength=n_bodies)
+    inverted = volume < 0
+    if inverted.any():
+        faces = np.asarray(mesh.faces).copy()
+        mask = inverted[labels]
+        faces[mask] = faces[mask][:, ::-1]
+        mesh.faces = faces
+    return int(inverted.sum())
+
+
+def _face_graph(mesh: trimesh.Trimesh) -> coo_matrix:
+    adjacency = np.asarray(mesh.face_adjacency)
+    n = len(mesh.faces)
+    ones = np.ones(len(adjacency), dtype=np.int8)
+    return coo_matrix((ones, (adjacency[:, 0], adjacency[:, 1])), shape=(n, n))
+
+
+def repair_mesh(
+    mesh: trimesh.Trimesh, source: str, max_hole_edges: int = 32
+) -> tuple[trimesh.Trimesh, np.ndarray, RepairLog]:
+    """Repair ``mesh`` and check it is a solid; ``source`` names it in errors.
+
+    Returns (mesh, origin, log): origin is (n_faces,) int, the input face each output face came
+    from (-1 for a hole patch); log lists the repairs made.
+    """
+    log = RepairLog()
+    mesh = mesh.copy()
+    n_vertices = len(mesh.vertices)
+    mesh.merge_vertices()
+    if len(mesh.vertices) < n_vertices:
+        log.append(f"merged {n_vertices - len(mesh.vertices)} duplicate vertices")
+    origin = np.arange(len(mesh.faces))
+    keep = mesh.nondegenerate_faces(height=1e-12)
+    unique = np.zeros(len(mesh.faces), dtype=bool)
+    unique[mesh.unique_faces()] = True
+    keep &= unique
+    if not keep.all():
+        log.append(f"removed {int((~keep).sum())} degenerate or duplicate faces")
+        mesh.update_faces(keep)
+        origin = origin[keep]
+    mesh.remove_unreferenced_vertices()
+    if not mesh.is_watertight:
+        n_before = len(mesh.faces)
+        mesh, holes = _fill_small_holes(mesh, max_hole_edges)
+        if holes:
+            log.append(f"filled {holes} small hole(s)")
+            origin = np.concatenate([origin, np.full(len(mesh.faces) - n_before, -1)])
+    if not mesh.is_watertight:
+        open_edges = _open_edge_count(mesh)
+        raise MeshError(
+            f"{source}: mesh is not watertight ({open_edges} open edges left after filling "
+            f"holes of up to {max_hole_edges} edges): close the surface in a mesh editor"
+        )
+    flipped = _fix_winding(mesh)
+    if flipped:
+        log.append(f"flipped {flipped} faces to a consistent winding")
+    if not mesh.is_winding_consistent:
+        raise MeshError(f"{source}: faces cannot be wound consistently (a non-orientable surface)")
+    inverted = _fix_inside_out(mesh)
+    if inverted:
+        log.append(
+            f"turned {inverted} inside-out bod{'y' if inverted == 1 else 'ies'} right way out"
+        )
+    if not mesh.volume > 0:
+        raise MeshError(f"{source}: mesh encloses no volume ({mesh.volume:.3g} mm^3)")
+    return mesh, origin, log
+
+
+def _open_edge_count(mesh: trimesh.Trimesh) -> int:
+    key = np.sort(np.asarray(mesh.edges), axis=1)
+    _, counts = np.unique(key, axis=0, return_counts=True)
+    return int((counts != 2).sum())
+
+
+def import_mesh(
+    path: str | Path,
+    face_groups: Mapping[str, Sequence[int]] | None = None,
+    max_hole_edges: int = 32,
+) -> Part:
+    """Load, repair and check a user's mesh as a :class:`Part` of kind ``"mesh"``.
+
+    path : an STL, OBJ, PLY or 3MF file (mm).
+    face_groups : optional electrode regions, name -> face indices of the file as loaded. A name
+        starting with ``interior`` is an interior region; a trailing ``-N`` is its pair number.
+        Faces in no group are unplated. Without groups the whole surface is one region.
+    Returns the part; ``info["repairs"]`` lists what was repaired, ``info["bodies"]`` counts
+    the solid bodies.
+    """
+    path = Path(path)
+    raw = load_mesh_file(path)
+    n_raw = len(raw.faces)
+    mesh, origin, log = repair_mesh(raw, str(path), max_hole_edges)
+    name = path.stem
+    if face_groups is None:
+        part = Part.whole_surface(mesh, name)
+    else:
+        part = _grouped_part(mesh, name, origin, n_raw, face_groups, str(path))
+    part.info.update({"repairs": list(log), "bodies": int(mesh.body_count), "source": str(path)})
+    return part
+
+
+def _grouped_part(
+    mesh: trimesh.Trimesh,
+    name: str,
+    origin: np.ndarray,
+    n_raw: int,
+    face_groups: Mapping[str, Sequence[int]],
+    source: str,
+) -> Part:
+    raw_region = np.zeros(n_raw + 1, dtype=np.int64)  # last slot: hole patches, unplated
+    regions = [ElectrodeRegion(0, UNPLATED, "none", None)]
+    for index, (group, faces) in enumerate(face_groups.items(), start=1):
+        ids = np.asarray(list(faces), dtype=np.int64)
+        if ids.size and (ids.min() < 0 or ids.max() >= n_raw):
+            raise MeshError(f"{source}: face group {group!r} names faces outside 0..{n_raw - 1}")
+        raw_region[ids] = index
+        match = re.search(r"-(\d+)$", group)
+        pair = int(match.group(1)) if match else index - 1
+        side = "interior" if group.startswith("interior") else "exterior"
+        regions.append(ElectrodeRegion(index, group, side, pair))  # type: ignore[arg-type]
+    face_regions = raw_region[np.where(origin < 0, n_raw, origin)]
+    return Part(name, "mesh", mesh, face_regions, tuple(regions))

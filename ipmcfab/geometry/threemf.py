@@ -1,0 +1,156 @@
+"""A small 3MF (3D Manufacturing Format core spec) writer and reader.
+
+trimesh's own 3MF support needs networkx and lxml, which ipmcfab does not depend on; a 3MF file
+is a zip of XML, which the standard library handles. The writer puts each distinct mesh in one
+``<object>`` and each placed instance in a ``<build><item>`` with its 3x4 transform, so an
+assembly keeps one object per module. The reader applies the item transforms.
+"""
+
+from __future__ import annotations
+
+import io
+import zipfile
+from collections.abc import Sequence
+from pathlib import Path
+from xml.etree import ElementTree
+
+import numpy as np
+import trimesh
+
+from ipmcfab.errors import MeshError
+
+__all__ = ["threemf_bytes", "read_threemf"]
+
+_NS = "http://schemas.microsoft.com/3dmanufacturing/core/2015/02"
+_CONTENT_TYPES = (
+    '<?xml version="1.0" encoding="UTF-8"?>\n'
+    '<Types xmlns="http://schemas.openxmlformats.org/package/2006/content-types">'
+    '<Default Extension="rels" '
+    'ContentType="application/vnd.openxmlformats-package.relationships+xml"/>'
+    '<Default Extension="model" '
+    'ContentType="application/vnd.ms-package.3dmanufacturing-3dmodel+xml"/>'
+    "</Types>"
+)
+_RELS = (
+    '<?xml version="1.0" encoding="UTF-8"?>\n'
+    '<Relationships xmlns="http://schemas.openxmlformats.org/package/2006/relationships">'
+    '<Relationship Target="/3D/3dmodel.model" Id="rel0" '
+    'Type="http://schemas.microsoft.com/3dmanufacturing/2013/01/3dmodel"/>'
+    "</Relationships>"
+)
+
+
+def _transform_text(matrix: np.ndarray) -> str:
+    # 3MF stores the 3x4 matrix column-major-by-row: m00 m01 m02 m10 ... m32 for row vectors.
+    m = np.asarray(matrix, dtype=float)
+    values = np.vstack([m[:3, :3].T, m[:3, 3]]).ravel()
+    return " ".join(f"{v:.9g}" for v in values)
+
+
+def threemf_bytes(
+    objects: dict[str, trimesh.Trimesh], items: Sequence[tuple[str, str, np.ndarray]]
+) -> bytes:
+    """Encode meshes and their placements as a 3MF file.
+
+    objects : name -> mesh (mm). items : (item name, object name, (4, 4) transform) per placed
+    instance. Returns the bytes of the zip.
+    """
+    ElementTree.register_namespace("", _NS)
+    model = ElementTree.Element(f"{{{_NS}}}model", {"unit": "millimeter"})
+    resources = ElementTree.SubElement(model, f"{{{_NS}}}resources")
+    ids: dict[str, str] = {}
+    for number, (name, mesh) in enumerate(objects.items(), start=1):
+        ids[name] = str(number)
+        obj = ElementTree.SubElement(
+            resources, f"{{{_NS}}}object", {"id": str(number), "name": name, "type": "model"}
+        )
+        mesh_el = ElementTree.SubElement(obj, f"{{{_NS}}}mesh")
+        vertices = ElementTree.SubElement(mesh_el, f"{{{_NS}}}vertices")
+        for x, y, z in np.asarray(mesh.vertices, dtype=float):
+            ElementTree.SubElement(
+                vertices, f"{{{_NS}}}vertex", {"x": f"{x:.9g}", "y": f"{y:.9g}", "z": f"{z:.9g}"}
+            )
+        triangles = ElementTree.SubElement(mesh_el, f"{{{_NS}}}triangles")
+        for a, b, c in np.asarray(mesh.faces, dtype=np.int64):
+            ElementTree.SubElement(
+                triangles, f"{{{_NS}}}triangle", {"v1": str(a), "v2": str(b), "v3": str(c)}
+            )
+    build = ElementTree.SubElement(model, f"{{{_NS}}}build")
+    for item_name, object_name, matrix in items:
+        if object_name not in ids:
+            raise ValueError(f"item {item_name!r} names unknown object {object_name!r}")
+        ElementTree.SubElement(
+            build,
+            f"{{{_NS}}}item",
+            {"objectid": ids[object_name], "transform": _transform_text(matrix)},
+        )
+        # 3MF core has no item name attribute; keep the module name as partnumber.
+        build[-1].set("partnumber", item_name)
+    xml = ElementTree.tostring(model, encoding="utf-8", xml_declaration=True)
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
+        archive.writestr("[Content_Types].xml", _CONTENT_TYPES)
+        archive.writestr("_rels/.rels", _RELS)
+        archive.writestr("3D/3dmodel.model", xml)
+    return buffer.getvalue()
+
+
+def read_threemf(path: str | Path) -> list[tuple[str, trimesh.Trimesh]]:
+    """Read every build item of a 3MF file as (name, mesh in mm with its transform applied)."""
+    path = Path(path)
+    try:
+        with zipfile.ZipFile(path) as archive:
+            names = [n for n in archive.namelist() if n.lower().endswith(".model")]
+            if not names:
+                raise MeshError(f"{path}: not a 3MF file: no 3D model part inside")
+            root = ElementTree.fromstring(archive.read(names[0]))
+    except (zipfile.BadZipFile, ElementTree.ParseError, OSError) as exc:
+        raise MeshError(f"{path}: cannot read 3MF: {exc}") from exc
+    ns = {"m": root.tag.split("}")[0].strip("{")} if root.tag.startswith("{") else {"m": ""}
+    prefix = "m:" if ns["m"] else ""
+    scale = {"micron": 1e-3, "millimeter": 1.0, "centimeter": 10.0, "meter": 1000.0}.get(
+        root.get("unit", "millimeter"), 1.0
+    )
+    meshes: dict[str, tuple[str, trimesh.Trimesh]] = {}
+    for obj in root.iterfind(f"{prefix}resources/{prefix}object", ns):
+        mesh_el = obj.find(f"{prefix}mesh", ns)
+        if mesh_el is None:
+            continue
+        vertices = np.array(
+            [
+                [float(v.get("x", 0)), float(v.get("y", 0)), float(v.get("z", 0))]
+                for v in mesh_el.iterfind(f"{prefix}vertices/{prefix}vertex", ns)
+            ],
+            dtype=float,
+        ).reshape(-1, 3)
+        faces = np.array(
+            [
+                [int(t.get("v1", 0)), int(t.get("v2", 0)), int(t.get("v3", 0))]
+                for t in mesh_el.iterfind(f"{prefix}triangles/{prefix}triangle", ns)
+            ],
+            dtype=np.int64,
+        ).reshape(-1, 3)
+        if faces.size and (faces.max() >= len(vertices) or faces.min() < 0):
+            raise MeshError(f"{path}: object {obj.get('id')} has a triangle index out of range")
+        name = obj.get("name") or f"object-{obj.get('id')}"
+        meshes[str(obj.get("id"))] = (name, trimesh.Trimesh(vertices * scale, faces, process=False))
+    result = []
+    for item in root.iterfind(f"{prefix}build/{prefix}item", ns):
+        key = str(item.get("objectid"))
+        if key not in meshes:
+            raise MeshError(f"{path}: build item refers to missing object {key}")
+        name, mesh = meshes[key]
+        placed = mesh.copy()
+        text = item.get("transform")
+        if text:
+            values = np.array([float(v) for v in text.split()], dtype=float).reshape(4, 3)
+            matrix = np.eye(4)
+            matrix[:3, :3] = values[:3].T
+            matrix[:3, 3] = values[3] * scale
+            placed.apply_transform(matrix)
+        result.append((item.get("partnumber") or name, placed))
+    if not result:
+        result = list(meshes.values())
+    if not result:
+        raise MeshError(f"{path}: 3MF holds no mesh")
+    return result
