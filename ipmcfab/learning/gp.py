@@ -108,9 +108,13 @@ class GaussianProcess:
         # line 7: log p(y|X) = -y^T alpha / 2 - sum log L_ii - n/2 log 2 pi
         lml = -0.5 * y @ alpha - np.log(np.diag(L)).sum() - 0.5 * n * _LOG_2PI
         # R&W Eq. 5.9: d lml / d theta_j = tr((alpha alpha^T - K^-1) dK/dtheta_j) / 2
-        W = np.outer(alpha, alpha) - cho_solve((L, True), np.eye(n))
-        dK = np.concatenate([kernel.gradient(X), noise * np.eye(n)[..., None]], axis=-1)
-        grad = 0.5 * np.einsum("ij,jik->k", W, dK)
+        L_inv = solve_triangular(L, np.eye(n), lower=True)
+        W = np.outer(alpha, alpha) - L_inv.T @ L_inv
+        # W and every dK/dtheta_j are symmetric, so the trace is a flat dot product.
+        grad = np.append(
+            0.5 * (W.reshape(-1) @ kernel.gradient(X).reshape(n * n, -1)),
+            0.5 * noise * np.trace(W),
+        )
         return float(-lml), -grad
 
     def log_marginal_likelihood(self, theta: FloatArray | None = None) -> float:

@@ -122,6 +122,10 @@ class SquaredExponential(Kernel):
         self._log_ls = np.log(ls)
         self._log_sf2 = float(np.log(signal_variance))
         self.periods: tuple[float | None, ...] = tuple(None if p is None else float(p) for p in per)
+        self._periodic = np.array([p is not None for p in per])
+        self._any_periodic = bool(self._periodic.any())
+        self._period = np.array([1.0 if p is None else float(p) for p in per])
+        self._memo: list[FloatArray] = []
         self.dims: tuple[int, ...] = tuple(cols)
         self.length_scale_bounds = (float(length_scale_bounds[0]), float(length_scale_bounds[1]))
         self.signal_variance_bounds = (
@@ -156,7 +160,7 @@ class SquaredExponential(Kernel):
         theta = np.asarray(theta, dtype=float)
         if theta.shape != (self._log_ls.size + 1,):
             raise OptimizerError(f"kernel theta must have {self._log_ls.size + 1} entries")
-        return SquaredExponential(
+        other = SquaredExponential(
             np.exp(theta[:-1]),
             float(np.exp(theta[-1])),
             self.periods,
@@ -164,17 +168,32 @@ class SquaredExponential(Kernel):
             self.length_scale_bounds,
             self.signal_variance_bounds,
         )
+        other._memo = self._memo
+        return other
 
-    def _scaled_differences(self, A: FloatArray, B: FloatArray) -> FloatArray:
-        """(n, m, d) chord-or-plain differences divided by the length scales."""
+    def _differences(self, A: FloatArray, B: FloatArray) -> FloatArray:
+        """(n, m, d) chord-or-plain differences of the kernel's columns (theta-free, memoised).
+
+        The likelihood maximisation calls the kernel many times on the same training inputs
+        with different length scales; the differences do not depend on them, so the last pair
+        of inputs is remembered (by identity) and shared with the kernels ``with_theta`` makes.
+        """
+        memo = self._memo
+        if memo and memo[0] is A and memo[1] is B:
+            return memo[2]
         a = np.asarray(A, dtype=float)[:, self.dims]
         b = np.asarray(B, dtype=float)[:, self.dims]
         diff = a[:, None, :] - b[None, :, :]
-        for i, period in enumerate(self.periods):
-            if period is not None:
-                # Chord on the circle of circumference `period`: equals diff for small diff.
-                diff[..., i] = (period / np.pi) * np.sin(np.pi * diff[..., i] / period)
-        return diff / self.length_scales
+        if self._any_periodic:
+            # Chord on the circle of circumference `period`: equals diff for small diff.
+            chord = (self._period / np.pi) * np.sin(np.pi * diff / self._period)
+            diff = np.where(self._periodic, chord, diff)
+        memo[:] = [A, B, diff]
+        return diff
+
+    def _scaled_differences(self, A: FloatArray, B: FloatArray) -> FloatArray:
+        """(n, m, d) differences divided by the length scales."""
+        return self._differences(A, B) / self.length_scales
 
     def __call__(self, A: FloatArray, B: FloatArray) -> FloatArray:
         """(n, m) covariance between rows of ``A`` (n, >= d) and ``B`` (m, >= d)."""

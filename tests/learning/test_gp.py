@@ -11,7 +11,9 @@ from ipmcfab.learning.gp import GaussianProcess
 from ipmcfab.learning.kernels import SquaredExponential
 
 
-def _fixed_gp(length: float = 1.0, sf2: float = 1.0, noise: float = 0.1, **kw: object) -> GaussianProcess:
+def _fixed_gp(
+    length: float = 1.0, sf2: float = 1.0, noise: float = 0.1, **kw: object
+) -> GaussianProcess:
     kernel = SquaredExponential([length], sf2, **kw)  # type: ignore[arg-type]
     return GaussianProcess(kernel, noise_variance=noise, optimize=False, normalize_y=False)
 
@@ -85,7 +87,9 @@ def test_likelihood_gradient_matches_finite_differences() -> None:
         up, down = theta.copy(), theta.copy()
         up[j] += step
         down[j] -= step
-        numeric.append((gp.log_marginal_likelihood(up) - gp.log_marginal_likelihood(down)) / (2 * step))
+        numeric.append(
+            (gp.log_marginal_likelihood(up) - gp.log_marginal_likelihood(down)) / (2 * step)
+        )
     np.testing.assert_allclose(-grad, numeric, rtol=1e-5, atol=1e-7)
 
 
