@@ -1,0 +1,205 @@
+"""G-code analysis (``ipmcfab gcode-info``): what a program does, read from the file alone.
+
+Understands G0/G1 (absolute or relative XYZ, M82/M83 extrusion, G92), the heater commands
+M104/M109/M140/M190, and ``;TYPE:`` comments (written by ipmcfab, PrusaSlicer and Cura) to
+tell prime lines and skirts from the part. Works on any slicer's output.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ipmcfab.errors import SliceError
+from ipmcfab.slicer.flow import filament_area_mm2
+
+__all__ = ["Moves", "GcodeInfo", "parse_moves", "analyze_gcode", "AUXILIARY_ROLES"]
+
+#: ``;TYPE:`` names (lower case, substrings) of extrusions that are not part of the part.
+AUXILIARY_ROLES = ("prime", "skirt", "brim", "wipe", "purge")
+
+_HEADER = re.compile(r"^;\s*(filament_diameter(?:_mm)?|density_g_cm3|filament_density)\s*=\s*([0-9.]+)")
+_WORD = re.compile(r"([A-Z])(-?[0-9]*\.?[0-9]+)")
+
+
+@dataclass(frozen=True)
+class Moves:
+    """Every G0/G1 move of a program, in file order (arrays of shape (n,)).
+
+    x0, y0, z0 -> x1, y1, z1 : start and end (mm).  de : extruder step (mm, + pushes).
+    feed_mm_s : speed of the move.  role : index into ``roles`` of the current ``;TYPE:``.
+    """
+
+    x0: NDArray[np.float64]
+    y0: NDArray[np.float64]
+    z0: NDArray[np.float64]
+    x1: NDArray[np.float64]
+    y1: NDArray[np.float64]
+    z1: NDArray[np.float64]
+    de: NDArray[np.float64]
+    feed_mm_s: NDArray[np.float64]
+    role: NDArray[np.int64]
+    roles: tuple[str, ...]
+
+    @property
+    def xy_length_mm(self) -> NDArray[np.float64]:
+        """(n,) XY length of each move (mm)."""
+        return np.asarray(np.hypot(self.x1 - self.x0, self.y1 - self.y0), dtype=float)
+
+    @property
+    def auxiliary(self) -> NDArray[np.bool_]:
+        """(n,) True for moves in a prime line, skirt or brim."""
+        aux = np.array([any(a in r.lower() for a in AUXILIARY_ROLES) for r in self.roles] or [False])
+        return np.asarray(aux[self.role], dtype=bool)
+
+
+@dataclass(frozen=True)
+class GcodeInfo:
+    """Summary of a program (lengths mm, volumes mm^3, mass g, time s, temperatures deg C)."""
+
+    layers: int
+    filament_mm: float
+    filament_mm3: float
+    filament_g: float | None
+    part_mm3: float
+    estimated_time_s: float
+    bbox_min_mm: tuple[float, float, float]
+    bbox_max_mm: tuple[float, float, float]
+    max_nozzle_temp_c: float
+    max_bed_temp_c: float
+    max_volumetric_flow_mm3_s: float
+    max_filament_feed_mm_s: float
+    retractions: int
+    filament_diameter_mm: float
+
+    def as_dict(self) -> dict[str, Any]:
+        """Plain dict for JSON output."""
+        return asdict(self)
+
+
+def parse_moves(text: str) -> tuple[Moves, dict[str, float]]:
+    """Parse ``text`` into :class:`Moves` and the heater/header facts found.
+
+    The returned dict has ``max_nozzle_temp_c``, ``max_bed_temp_c`` and, when the header
+    gives them, ``filament_diameter_mm`` and ``density_g_cm3``.
+    """
+    rows: list[tuple[float, ...]] = []
+    facts: dict[str, float] = {"max_nozzle_temp_c": 0.0, "max_bed_temp_c": 0.0}
+    roles: dict[str, int] = {"": 0}
+    role = 0
+    x = y = z = e = 0.0
+    feed = 0.0
+    abs_xyz, abs_e = True, True
+    for raw in text.splitlines():
+        line = raw.strip()
+        if not line:
+            continue
+        if line[0] == ";":
+            if line.startswith(";TYPE:"):
+                role = roles.setdefault(line[6:].strip(), len(roles))
+            else:
+                m = _HEADER.match(line)
+                if m:
+                    key = "density_g_cm3" if "density" in m.group(1) else "filament_diameter_mm"
+                    facts.setdefault(key, float(m.group(2)))
+            continue
+        code = line.split(";", 1)[0].upper()
+        head = code.split(None, 1)[0] if code else ""
+        if head in ("G0", "G1"):
+            words = dict(_WORD.findall(code[len(head):]))
+            nx = float(words["X"]) + (0 if abs_xyz else x) if "X" in words else x
+            ny = float(words["Y"]) + (0 if abs_xyz else y) if "Y" in words else y
+            nz = float(words["Z"]) + (0 if abs_xyz else z) if "Z" in words else z
+            de = 0.0
+            if "E" in words:
+                value = float(words["E"])
+                de = value - e if abs_e else value
+                e = value if abs_e else e + value
+            if "F" in words:
+                feed = float(words["F"]) / 60.0
+            rows.append((x, y, z, nx, ny, nz, de, feed, role))
+            x, y, z = nx, ny, nz
+        elif head == "G92":
+            words = dict(_WORD.findall(code[3:]))
+            if "E" in words:
+                e = float(words["E"])
+        elif head == "G90":
+            abs_xyz, abs_e = True, True
+        elif head == "G91":
+            abs_xyz, abs_e = False, False
+        elif head == "M82":
+            abs_e = True
+        elif head == "M83":
+            abs_e = False
+        elif head in ("M104", "M109", "M140", "M190"):
+            words = dict(_WORD.findall(code[len(head):]))
+            temp = float(words.get("S", words.get("R", 0.0)))
+            key = "max_bed_temp_c" if head in ("M140", "M190") else "max_nozzle_temp_c"
+            facts[key] = max(facts[key], temp)
+    arr = np.array(rows, dtype=float).reshape(-1, 9)
+    moves = Moves(
+        x0=arr[:, 0], y0=arr[:, 1], z0=arr[:, 2], x1=arr[:, 3], y1=arr[:, 4], z1=arr[:, 5],
+        de=arr[:, 6], feed_mm_s=arr[:, 7], role=arr[:, 8].astype(np.int64),
+        roles=tuple(sorted(roles, key=roles.__getitem__)),
+    )
+    return moves, facts
+
+
+def analyze_gcode(
+    text: str,
+    filament_diameter_mm: float | None = None,
+    density_g_cm3: float | None = None,
+) -> GcodeInfo:
+    """Summarise a G-code program.
+
+    filament_diameter_mm, density_g_cm3 : taken from the file's header when not given
+        (ipmcfab and PrusaSlicer write them); the diameter falls back to 1.75 mm and the mass
+        is None without a density.
+    Time is the sum of move length over feed (no acceleration), so it is a lower bound.
+    Raises :class:`SliceError` when the text holds no moves.
+    """
+    moves, facts = parse_moves(text)
+    if len(moves.de) == 0:
+        raise SliceError("no G0/G1 moves in the G-code: is it a G-code file?")
+    dia = filament_diameter_mm or facts.get("filament_diameter_mm", 1.75)
+    density = density_g_cm3 or facts.get("density_g_cm3")
+    area = filament_area_mm2(dia)
+    xy = moves.xy_length_mm
+    dz = np.abs(moves.z1 - moves.z0)
+    dist = np.sqrt(xy**2 + dz**2)
+    dist = np.where(dist > 0, dist, np.abs(moves.de))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(moves.feed_mm_s > 0, dist / moves.feed_mm_s, 0.0)
+        printing = (moves.de > 0) & (xy > 0)
+        flow = np.where(printing, moves.de * area / np.where(t > 0, t, np.inf), 0.0)
+        feed = np.where(printing, moves.de / np.where(t > 0, t, np.inf), 0.0)
+    extruding = moves.de > 0
+    z_print = np.round(moves.z1[printing], 4)
+    layers = len(np.unique(z_print))
+    reached = np.column_stack([moves.x1, moves.y1, moves.z1])
+    lo, hi = reached.min(axis=0), reached.max(axis=0)
+    filament = float(moves.de.sum())
+    retract = (moves.de < 0) & (xy == 0)
+    part = float(moves.de[extruding & ~moves.auxiliary].sum()) * area
+    return GcodeInfo(
+        layers=layers,
+        filament_mm=filament,
+        filament_mm3=filament * area,
+        filament_g=None if density is None else filament * area * density / 1000.0,
+        part_mm3=part,
+        estimated_time_s=float(t.sum()),
+        bbox_min_mm=(float(lo[0]), float(lo[1]), float(lo[2])),
+        bbox_max_mm=(float(hi[0]), float(hi[1]), float(hi[2])),
+        max_nozzle_temp_c=facts["max_nozzle_temp_c"],
+        max_bed_temp_c=facts["max_bed_temp_c"],
+        max_volumetric_flow_mm3_s=float(flow.max()) if flow.size else 0.0,
+        max_filament_feed_mm_s=float(feed.max()) if feed.size else 0.0,
+        retractions=int(retract.sum()),
+        filament_diameter_mm=float(dia),
+    )
+
+

@@ -1,0 +1,80 @@
+"""Gap fill: a bead of the local width along the middle of whatever loops and infill leave.
+
+The middle (medial axis) of a gap is approximated by the Voronoi edges of points sampled
+densely on its boundary that lie inside it; the bead width at a point is twice its distance
+to the boundary. This fills thin walls (a tube wall of 1.5 widths gets one 1.5-width bead)
+and the slivers between loops and infill.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+from scipy.spatial import Voronoi
+from shapely.geometry.base import BaseGeometry
+
+from ipmcfab.slicer.paths import ExtrusionPath
+
+__all__ = ["gap_fill_paths", "uncovered"]
+
+
+def uncovered(
+    island: BaseGeometry, covered: BaseGeometry, min_width_mm: float
+) -> BaseGeometry:
+    """Part of ``island`` outside ``covered`` that is at least ``min_width_mm`` wide."""
+    gap = shapely.difference(island, covered)
+    if gap.is_empty:
+        return gap
+    r = min_width_mm / 2
+    opened = shapely.buffer(shapely.buffer(gap, -r * 0.999), r * 0.999, join_style="round")
+    return shapely.intersection(opened, gap)
+
+
+def gap_fill_paths(
+    gap: BaseGeometry,
+    min_width_mm: float,
+    max_width_mm: float,
+    sample_mm: float,
+) -> list[ExtrusionPath]:
+    """Beads along the middle of ``gap`` (mm geometry).
+
+    min_width_mm : beads narrower than this are dropped (their area stays empty).
+    max_width_mm : wider gaps get a bead of this width along their middle.
+    sample_mm : boundary sampling step; the middle line is accurate to about ``sample_mm / 4``.
+    Returns open or closed paths with role ``gap_fill`` and per-segment widths.
+    """
+    if gap.is_empty or gap.area < min_width_mm * min_width_mm:
+        return []
+    boundary = gap.boundary
+    samples = shapely.get_coordinates(shapely.segmentize(boundary, sample_mm))
+    if len(samples) < 4:
+        return []
+    samples = np.unique(np.round(samples, 7), axis=0)
+    if len(samples) < 4:
+        return []
+    vor = Voronoi(samples)
+    ridges = np.asarray(vor.ridge_vertices)
+    ridges = ridges[(ridges >= 0).all(axis=1)]
+    edges = shapely.linestrings(vor.vertices[ridges])
+    shapely.prepare(gap)
+    edges = edges[shapely.contains_properly(gap, edges)]
+    if len(edges) == 0:
+        return []
+    shapely.prepare(boundary)
+    ends = shapely.get_coordinates(edges).reshape(-1, 2, 2)
+    radius = shapely.distance(boundary, shapely.points(ends.reshape(-1, 2))).reshape(-1, 2)
+    keep = (radius >= min_width_mm / 2).all(axis=1)
+    if not keep.any():
+        return []
+    merged = shapely.line_merge(shapely.multilinestrings(edges[keep]))
+    lines = shapely.get_parts(shapely.simplify(merged, sample_mm / 8))
+    paths = []
+    for line in lines:
+        pts = shapely.get_coordinates(line)
+        if len(pts) < 2:
+            continue
+        r = shapely.distance(boundary, shapely.points(pts))
+        widths = np.clip(r[:-1] + r[1:], min_width_mm, max_width_mm)
+        closed = bool(np.allclose(pts[0], pts[-1]))
+        paths.append(ExtrusionPath(pts, widths, "gap_fill", closed=closed))
+    return paths

@@ -1,0 +1,167 @@
+"""The slicer as named stages: place, layers, regions, toolpaths, program.
+
+Each stage takes the previous stage's output: :func:`slice_layers` (mesh -> sections),
+:func:`layer_regions` (sections -> islands, top/bottom), :func:`layer_toolpaths` (regions ->
+ordered beads and travel), :func:`write_program` (paths -> G-code).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import shapely
+import trimesh
+from numpy.typing import NDArray
+
+from ipmcfab.errors import MeshError, PrintabilityError
+from ipmcfab.geometry.part import Part
+from ipmcfab.progress import ProgressCallback, report
+from ipmcfab.slicer.layers import slice_layers
+from ipmcfab.slicer.paths import ROLES, LayerPaths
+from ipmcfab.slicer.program import prime_line_mm, write_program
+from ipmcfab.slicer.regions import layer_regions
+from ipmcfab.slicer.settings import SliceSettings, check_compatible
+from ipmcfab.slicer.toolpaths import LayerPlan, layer_toolpaths
+from ipmcfab.specs.materials import Material
+from ipmcfab.specs.printer import Printer
+
+__all__ = ["SliceResult", "SliceStats", "slice_part", "place_on_bed"]
+
+#: Shortest segment written (mm); see ExtrusionPath.without_short_segments.
+MIN_SEGMENT_MM = 0.1
+
+
+@dataclass(frozen=True)
+class SliceStats:
+    """Facts about a slice.
+
+    length_mm : extruded path length per role (mm).  travel_mm : travel length (mm).
+    hops : lifted travels.  max_flow_mm3_s : highest melt flow of a move (mm^3/s).
+    """
+
+    layers: int
+    length_mm: dict[str, float]
+    travel_mm: float
+    hops: int
+    max_flow_mm3_s: float
+    top_area_mm2: float
+    bottom_area_mm2: float
+
+
+@dataclass(frozen=True)
+class SliceResult:
+    """A sliced part.
+
+    gcode : the program.  layers : ordered paths per layer (printer coordinates, mm).
+    mesh : the part as placed on the bed (mm), the geometry the G-code reproduces.
+    offset_mm : (3,) translation from the input mesh to ``mesh``.
+    extruded_volume_mm3 : melt laid into the part (prime line excluded).
+    filament_mm : filament the whole file pushes (prime line included).
+    """
+
+    name: str
+    gcode: str
+    layers: tuple[LayerPaths, ...]
+    mesh: trimesh.Trimesh
+    offset_mm: NDArray[np.float64]
+    extruded_volume_mm3: float
+    filament_mm: float
+    stats: SliceStats
+    settings: SliceSettings = field(repr=False)
+
+
+def place_on_bed(mesh: trimesh.Trimesh, printer: Printer) -> tuple[trimesh.Trimesh, NDArray[np.float64]]:
+    """Return ``mesh`` moved to rest on z = 0 centred on the bed, and the offset (3,) used."""
+    lo, hi = mesh.bounds
+    centre = np.array([printer.build_x_mm / 2, printer.build_y_mm / 2])
+    offset = np.array([centre[0] - (lo[0] + hi[0]) / 2, centre[1] - (lo[1] + hi[1]) / 2, -lo[2]])
+    placed = mesh.copy()
+    placed.apply_translation(offset)
+    return placed, offset
+
+
+def _check_fits(mesh: trimesh.Trimesh, name: str, printer: Printer, settings: SliceSettings) -> None:
+    size = mesh.extents
+    limits = np.array([printer.build_x_mm, printer.build_y_mm, printer.build_z_mm])
+    if np.any(size > limits):
+        raise PrintabilityError(
+            f"part {name} is {size[0]:.1f} x {size[1]:.1f} x {size[2]:.1f} mm, larger than the "
+            f"{limits[0]:g} x {limits[1]:g} x {limits[2]:g} mm build volume of printer "
+            f"{printer.name}: scale it down or use a larger printer"
+        )
+    if settings.prime_length_mm > 0:
+        line = shapely.LineString(prime_line_mm(settings)).buffer(settings.width_mm(printer.nozzle_diameter_mm))
+        lo, hi = mesh.bounds
+        box = shapely.box(lo[0], lo[1], hi[0], hi[1])
+        if line.intersects(box):
+            raise PrintabilityError(
+                f"part {name} covers the prime line at x = {settings.bed_margin_mm} mm: "
+                "--set prime_length_mm=0 or a smaller part"
+            )
+
+
+def slice_part(
+    part_or_mesh: Part | trimesh.Trimesh,
+    material: Material,
+    printer: Printer,
+    settings: SliceSettings | None = None,
+    progress: ProgressCallback | None = None,
+) -> SliceResult:
+    """Slice a part (or a bare watertight mesh, mm) into G-code for ``printer``.
+
+    Raises :class:`MeshError` for a mesh that is not a closed solid, :class:`PrintabilityError`
+    for a part that does not fit, :class:`SliceError` for settings the material or printer
+    cannot do. Nothing is written to disk.
+    """
+    settings = settings or SliceSettings()
+    if isinstance(part_or_mesh, Part):
+        name, mesh = part_or_mesh.name, part_or_mesh.mesh
+    else:
+        name, mesh = "mesh", part_or_mesh
+    if not mesh.is_watertight or not mesh.is_volume:
+        raise MeshError(f"mesh of {name} is not watertight (has holes or open edges): repair it")
+    check_compatible(settings, material, printer)
+    placed, offset = place_on_bed(mesh, printer)
+    _check_fits(placed, name, printer, settings)
+    layers = slice_layers(placed, settings.layer_height_mm, settings.first_layer_mm(), progress)
+    regions = layer_regions(layers, settings.solid_layers, settings.infill_density >= 1.0)
+    width = settings.width_mm(printer.nozzle_diameter_mm)
+    position = prime_line_mm(settings)[-1] if settings.prime_length_mm > 0 else np.zeros(2)
+    planned: list[LayerPaths] = []
+    for i, reg in enumerate(regions):
+        lp = layer_toolpaths(reg, settings, LayerPlan(width_mm=width, position=position))
+        paths = tuple(p.without_short_segments(MIN_SEGMENT_MM) for p in lp.paths)
+        lp = LayerPaths(lp.index, lp.top_z_mm, lp.height_mm, paths, lp.travels, lp.hops)
+        planned.append(lp)
+        if lp.paths:
+            position = lp.paths[-1].end
+        report(progress, i + 1, len(regions), "planning paths")
+    out = write_program(planned, name, material, printer, settings)
+    lengths = {r: 0.0 for r in ROLES}
+    travel = 0.0
+    for lp in planned:
+        for pth in lp.paths:
+            lengths[pth.role] += float(pth.lengths_mm.sum())
+        for t in lp.travels:
+            travel += float(np.sum(np.hypot(*np.diff(t, axis=0).T)))
+    stats = SliceStats(
+        layers=len(planned),
+        length_mm=lengths,
+        travel_mm=travel,
+        hops=sum(sum(lp.hops) for lp in planned),
+        max_flow_mm3_s=out.max_flow_mm3_s,
+        top_area_mm2=float(sum(r.top.area for r in regions)),
+        bottom_area_mm2=float(sum(r.bottom.area for r in regions)),
+    )
+    return SliceResult(
+        name=name,
+        gcode=out.gcode,
+        layers=tuple(planned),
+        mesh=placed,
+        offset_mm=offset,
+        extruded_volume_mm3=out.part_volume_mm3,
+        filament_mm=out.filament_mm,
+        stats=stats,
+        settings=settings,
+    )

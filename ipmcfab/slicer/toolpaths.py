@@ -1,0 +1,112 @@
+"""Stages 3-5 for one layer: loops, infill and gap fill of each island, then order and travel."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from numpy.typing import NDArray
+
+from ipmcfab.slicer.flow import ROUNDING, Flow
+from ipmcfab.slicer.gapfill import gap_fill_paths, uncovered
+from ipmcfab.slicer.infill import infill_paths, layer_angle_deg
+from ipmcfab.slicer.ordering import order_group, order_islands
+from ipmcfab.slicer.paths import ExtrusionPath, LayerPaths
+from ipmcfab.slicer.perimeters import island_perimeters
+from ipmcfab.slicer.regions import LayerRegions
+from ipmcfab.slicer.settings import SliceSettings
+from ipmcfab.slicer.travel import TravelPlanner
+
+__all__ = ["LayerPlan", "layer_toolpaths"]
+
+
+@dataclass(frozen=True)
+class LayerPlan:
+    """What a layer needs besides its regions: bead width and start position."""
+
+    width_mm: float
+    position: NDArray[np.float64]
+
+
+def _footprint(paths: list[ExtrusionPath], spacing_mm: float) -> shapely.Geometry:
+    """Area the beads of ``paths`` fill, each counted as half a spacing either side."""
+    if not paths:
+        return shapely.Polygon()
+    lines = np.array([shapely.LineString(p.points) for p in paths], dtype=object)
+    return shapely.union_all(shapely.buffer(lines, spacing_mm / 2, cap_style="flat"))
+
+
+def _widened(path: ExtrusionPath, extra_mm: float) -> ExtrusionPath:
+    if extra_mm <= 0:
+        return path
+    return ExtrusionPath(path.points, path.widths + extra_mm, path.role, path.closed)
+
+
+def _island_groups(
+    island: shapely.Polygon, regions: LayerRegions, settings: SliceSettings, flow: Flow
+) -> list[list[ExtrusionPath]]:
+    per = island_perimeters(island, flow, settings.perimeters)
+    angle = layer_angle_deg(settings.infill_angle_deg, regions.index)
+    fill = infill_paths(
+        per.infill_area,
+        regions.solid,
+        flow.spacing_mm,
+        flow.width_mm,
+        settings.infill_overlap * flow.width_mm,
+        settings.infill_density,
+        angle,
+    )
+    gaps: list[ExtrusionPath] = []
+    if per.thin:
+        loops = [p for depth in per.loops for p in depth]
+        # The infill area counts as covered: its lines tile it at the spacing by construction.
+        covered = shapely.union(_footprint(loops, flow.spacing_mm), per.infill_area)
+        gap = uncovered(island, covered, settings.min_gap_fill_width_mm)
+        gaps = gap_fill_paths(
+            gap,
+            settings.min_gap_fill_width_mm,
+            2.0 * flow.width_mm,
+            sample_mm=min(0.1, flow.width_mm / 4),
+        )
+    # Outline beads get a little wider than their footprint-exact width: a bead's rounded
+    # sides hold less melt than the section's square edge (see SliceSettings.edge_compensation).
+    extra = settings.edge_compensation * flow.height_mm * ROUNDING
+    groups = [
+        [_widened(p, extra) if p.role == "external_perimeter" else p for p in depth]
+        for depth in reversed(per.loops)
+    ]
+    groups.append([_widened(p, extra) for p in gaps])
+    groups.append(fill)
+    return groups
+
+
+def layer_toolpaths(regions: LayerRegions, settings: SliceSettings, plan: LayerPlan) -> LayerPaths:
+    """All extrusions of one layer, ordered, with the travel to each.
+
+    Returns :class:`LayerPaths`; ``plan.position`` (2,) is where the nozzle starts.
+    """
+    flow = Flow(plan.width_mm, regions.height_mm)
+    pos = np.asarray(plan.position, dtype=float)
+    planner = TravelPlanner(regions.islands, flow.width_mm / 2, settings.avoid_crossing_holes)
+    paths: list[ExtrusionPath] = []
+    for k in order_islands(regions.islands, pos):
+        for group in _island_groups(regions.islands[k], regions, settings, flow):
+            ordered, pos = order_group(group, pos, settings.seam)
+            paths.extend(ordered)
+    if paths:
+        ends = np.array([p.end for p in paths])
+        starts = np.vstack([np.asarray(plan.position, dtype=float)[None, :], ends[:-1]])
+        routes = planner.routes(starts, np.array([p.start for p in paths]))
+    else:
+        routes = []
+    travels = [r.points for r in routes]
+    hops = [r.hop for r in routes]
+    return LayerPaths(
+        index=regions.index,
+        top_z_mm=regions.top_z_mm,
+        height_mm=regions.height_mm,
+        paths=tuple(paths),
+        travels=tuple(travels),
+        hops=tuple(hops),
+    )
