@@ -15,12 +15,11 @@ from typing import Any, Literal
 from ipmcfab.errors import SpecError
 from ipmcfab.estimate.constants import load_constants
 from ipmcfab.estimate.part_estimate import PartEstimate, estimate_part
-from ipmcfab.estimate.robot import estimate_robot, part_material
+from ipmcfab.estimate.robot import estimate_robot, part_material, resolve_part_ref
 from ipmcfab.estimate.table import ParameterRow, parameter_table, rows_from_part
 from ipmcfab.geometry.part import Part
 from ipmcfab.resources import find_preset
-from ipmcfab.specs.base import load_spec, load_toml
-from ipmcfab.specs.robot import RobotSpec
+from ipmcfab.specs.base import load_toml
 
 __all__ = ["EstimateReport", "estimate_input", "DEFAULT_LEG"]
 
@@ -69,9 +68,17 @@ def estimate_input(
     """
     path = _spec_path(name_or_path)
     if path is not None and load_toml(path).get("kind") == "robot":
-        robot = load_spec(RobotSpec, path, overrides)
-        est = estimate_robot(robot, path, material)
-        rows = parameter_table(robot, path, material)
+        from ipmcfab.geometry import load_robot
+
+        # The geometry's loader takes body.<field>= / leg.<field>= overrides into the parts.
+        assembly = load_robot(path, overrides)
+        robot = assembly.spec
+        parts = (
+            assembly.parts["body"],
+            assembly.parts.get("leg") or _load_part(resolve_part_ref(robot.leg, path), ()),
+        )
+        est = estimate_robot(robot, path, material, parts)
+        rows = parameter_table(robot, path, material, est)
         return EstimateReport(str(name_or_path), "robot", (est.body, est.leg), rows)
     part = _load_part(name_or_path, overrides)
     estimate = estimate_part(part, load_constants(material or part_material(part)))

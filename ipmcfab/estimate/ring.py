@@ -41,6 +41,7 @@ and the coupling to the neighbouring parts.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -144,18 +145,35 @@ def ring_centreline(
 
     a_m, b_m : outer semi-axes (m); the load acts along the a axis (x).
     wall_m : wall thickness (m), measured along the outer ellipse's normal.
-    n_per_quarter : Gauss-Legendre points per quarter.
+    n_per_quarter : Gauss-Legendre points per quarter (per piece of it, with end blocks).
     rigid_cap : (x_start_m, half_width_m) of the rigid end blocks (the part of the ring whose
         outer face lies at ``|x| >= x_start`` and ``|y| <= half_width``), or None.
     """
     _check_ring(a_m, b_m, wall_m)
     if n_per_quarter < 2:
         raise ValueError(f"n_per_quarter must be at least 2, got {n_per_quarter}")
+    # The block's edge is a kink of the integrands: put it on a quadrature break, so each
+    # piece is smooth and Gauss-Legendre keeps its spectral accuracy.
+    edges = [0.0, np.pi / 2.0]
+    if rigid_cap is not None:
+        x_start, half_width = rigid_cap
+        t_cap = min(
+            math.acos(min(1.0, max(-1.0, x_start / a_m))), math.asin(min(1.0, half_width / b_m))
+        )
+        if 0.0 < t_cap < np.pi / 2.0:
+            edges = [0.0, t_cap, np.pi / 2.0]
     nodes, weights = _gauss_legendre(int(n_per_quarter))
-    quarter = (nodes + 1.0) * np.pi / 4.0  # map [-1, 1] -> [0, pi/2]
-    w_quarter = weights * np.pi / 4.0
-    theta = np.concatenate([quarter + k * np.pi / 2.0 for k in range(4)])
-    w_theta = np.tile(w_quarter, 4)
+    pieces = [
+        (lo + (nodes + 1.0) * (hi - lo) / 2.0, weights * (hi - lo) / 2.0)
+        for lo, hi in zip(edges[:-1], edges[1:], strict=True)
+    ]
+    quarter = np.concatenate([p[0] for p in pieces])  # in [0, pi/2]
+    w_quarter = np.concatenate([p[1] for p in pieces])
+    # The ring is symmetric about both axes: mirror the first quarter into the other three.
+    theta = np.concatenate([quarter, np.pi - quarter, np.pi + quarter, 2.0 * np.pi - quarter])
+    order = np.argsort(theta)
+    theta = theta[order]
+    w_theta = np.tile(w_quarter, 4)[order]
 
     sin, cos = np.sin(theta), np.cos(theta)
     speed = np.hypot(a_m * sin, b_m * cos)  # |dP/dtheta| of the outer ellipse

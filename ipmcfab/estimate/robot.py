@@ -60,11 +60,17 @@ def leg_nodes(chain: str) -> tuple[int, ...]:
 
 
 def resolve_part_ref(ref: str, spec_path: str | Path | None) -> str:
-    """Return ``ref`` as a path when it names a file next to the robot spec, else unchanged."""
+    """Return ``ref`` as a path when it names a file next to the robot spec, else unchanged.
+
+    The same rule as the geometry's robot loader: a file relative to the robot spec (with or
+    without its ``.toml``), else a preset name.
+    """
     if spec_path is not None:
         candidate = Path(spec_path).parent / ref
         if candidate.is_file():
             return str(candidate)
+        if candidate.suffix != ".toml" and candidate.with_suffix(".toml").is_file():
+            return str(candidate.with_suffix(".toml"))
     return ref
 
 
@@ -104,15 +110,21 @@ def _chain_bodies(chain: str, body: PartEstimate, leg: PartEstimate) -> tuple[Bo
 
 
 def estimate_robot(
-    robot: RobotSpec, spec_path: str | Path | None = None, material: str | None = None
+    robot: RobotSpec,
+    spec_path: str | Path | None = None,
+    material: str | None = None,
+    parts: tuple[Part, Part] | None = None,
 ) -> RobotEstimate:
     """Estimate the robot's body and leg parts and build its chain's parameters.
 
     spec_path : the robot spec's file, to resolve part paths relative to it.
     material : override the material the parts' specs name.
+    parts : the (body, leg) parts when already built (``geometry.load_robot``), else loaded.
     """
-    body_part = _load_part(robot.body, spec_path)
-    leg_part = _load_part(robot.leg, spec_path)
+    body_part, leg_part = parts or (
+        _load_part(robot.body, spec_path),
+        _load_part(robot.leg, spec_path),
+    )
     body = estimate_part(body_part, load_constants(material or part_material(body_part)))
     leg = estimate_part(leg_part, load_constants(material or part_material(leg_part)))
     if body.stiffness is None:

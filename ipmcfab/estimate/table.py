@@ -18,7 +18,7 @@ from ipmcfab.estimate.parameters import (
     load_table1,
 )
 from ipmcfab.estimate.part_estimate import PartEstimate
-from ipmcfab.estimate.robot import estimate_robot
+from ipmcfab.estimate.robot import RobotEstimate, estimate_robot
 from ipmcfab.specs.robot import RobotSpec
 
 __all__ = [
@@ -136,21 +136,28 @@ def rows_from_part(
 
 
 def parameter_table(
-    robot: RobotSpec, spec_path: str | Path | None = None, material: str | None = None
+    robot: RobotSpec,
+    spec_path: str | Path | None = None,
+    material: str | None = None,
+    estimate: RobotEstimate | None = None,
 ) -> tuple[ParameterRow, ...]:
     """Return a robot's estimated rows (each body, each leg) and then the measured ones.
 
     The measured rows are the Table 1 actuators the robot uses (its spec's body_actuators and
     leg_actuators, or the paper's defaults for the chain), in the same order.
+    estimate : the robot's estimate when already made (else made from ``spec_path``).
     """
-    est = estimate_robot(robot, spec_path, material)
+    est = estimate or estimate_robot(robot, spec_path, material)
     source = f"estimate ({est.body.material})"
     rows = [
         row_from_parameters(f"body {i + 1}", source, p, est.body.alpha_n_per_c)
         for i, p in enumerate(est.parameters.bodies)
     ]
+    # Every leg is the same part: its own row (mass as m1, its friction as c), once per leg.
+    (leg_row,) = rows_from_part(est.leg)
     rows += [
-        row_from_parameters(f"leg {i + 1}", source, p) for i, p in enumerate(est.parameters.legs)
+        ParameterRow(**{**leg_row.as_dict(), "label": f"leg {i + 1}"})
+        for i in range(len(est.parameters.legs))
     ]
     default_bodies, default_legs = default_actuator_names(robot.chain)
     table = load_table1()
