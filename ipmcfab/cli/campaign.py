@@ -63,7 +63,8 @@ def campaign_new(
 ) -> None:
     """Create a campaign folder for ROBOT."""
     from ipmcfab.dynamics.chain import actuator_names
-    from ipmcfab.learning.campaign import CampaignConfig, new_campaign, resolve_robot
+    from ipmcfab.learning.campaign import resolve_robot
+    from ipmcfab.measure.trials import CampaignConfig, new_campaign
 
     if method not in ("bo", "bo-residual", "pg"):
         fail(f"--method {method!r}: use bo, bo-residual or pg")
@@ -172,7 +173,7 @@ def campaign_record(
     json_out: bool = typer.Option(False, "--json", help="Print the recorded trial as JSON."),
 ) -> None:
     """Record the measured result of the pending trial (durable before it reports)."""
-    from ipmcfab.learning.campaign import record_trial
+    from ipmcfab.measure.trials import record_trial
 
     if (speed_cm_min is None) == (track is None):
         fail("give exactly one of --speed-cm-min V and --track POSITIONS.csv")

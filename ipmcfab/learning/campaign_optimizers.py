@@ -18,7 +18,8 @@ is the negated model speed: the same robot, the same gait, the other way.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+import functools
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -29,10 +30,8 @@ from ipmcfab.learning.bayesopt import BayesianOptimizer, default_kernel
 from ipmcfab.learning.kernels import Kernel, SquaredExponential
 from ipmcfab.learning.policy_gradient import PolicyGradient
 from ipmcfab.learning.timeaware import time_aware_kernel
-from ipmcfab.learning.transfer import fit_simulation_prior
-
-if TYPE_CHECKING:
-    from ipmcfab.learning.campaign import CampaignConfig, Direction
+from ipmcfab.learning.transfer import SimulationPrior, fit_simulation_prior
+from ipmcfab.measure.trials import CampaignConfig, Direction
 
 __all__ = ["CampaignOptimizer", "make_optimizer", "model_speed_function", "N_SIM_GAITS"]
 
@@ -69,6 +68,15 @@ def _simulated_design(
     design = qmc.Sobol(config.n_inputs, scramble=True, seed=config.seed).random(N_SIM_GAITS)
     X = 360.0 * design
     return X, model_speed_function(config, direction)(X)
+
+
+@functools.lru_cache(maxsize=8)
+def _simulation_prior(settings_json: str, direction: Direction) -> SimulationPrior:
+    """The simulation GP of a campaign (cached: it depends only on the settings)."""
+    config = CampaignConfig.model_validate_json(settings_json)
+    X, y = _simulated_design(config, direction)
+    d = config.n_inputs
+    return fit_simulation_prior(X, y, [(0.0, 360.0)] * d, [True] * d, seed=config.seed)
 
 
 class CampaignOptimizer:
@@ -130,8 +138,7 @@ def make_optimizer(config: CampaignConfig, direction: Direction) -> CampaignOpti
     if prior == "model":
         prior_mean = model_speed_function(config, direction)
     elif prior == "sim":
-        X, y = _simulated_design(config, direction)
-        simulation = fit_simulation_prior(X, y, bounds, periodic, seed=config.seed)
+        simulation = _simulation_prior(config.model_dump_json(), direction)
         prior_mean = simulation.mean
         fitted = simulation.gp.kernel_
         if isinstance(fitted, SquaredExponential):

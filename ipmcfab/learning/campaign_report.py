@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ipmcfab.io import atomic_write_bytes
-from ipmcfab.learning.campaign import CampaignState, Direction, Suggestion, Trial
+from ipmcfab.measure.trials import CampaignState, Direction, Suggestion, Trial
 
 __all__ = [
     "DriftPoint",
@@ -187,19 +187,33 @@ def plot_campaign(summary: CampaignSummary, path: str | Path) -> Path:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     ax = axes[2]
-    for direction, marker in (("left", "s"), ("right", "o")):
+    for direction, colour in (("left", "tab:blue"), ("right", "tab:red")):
         points = [p for p in summary.drift if p.direction == direction]
-        if points:
+        for n, p in enumerate(points):
             ax.plot(
-                [p.index for p in points],
-                [p.ratio for p in points],
-                marker,
-                ls="-",
-                label=f"{direction}: re-run / first run",
+                [p.baseline_index, p.index],
+                [p.baseline_cm_min, p.speed_cm_min],
+                "--",
+                color=colour,
+                lw=0.8,
             )
-    ax.axhline(1.0, color="grey", lw=0.8)
+            ax.plot(
+                p.baseline_index,
+                p.baseline_cm_min,
+                "o",
+                mfc="none",
+                color=colour,
+                label=f"{direction}: first run" if n == 0 else None,
+            )
+            ax.plot(
+                p.index,
+                p.speed_cm_min,
+                "o",
+                color=colour,
+                label=f"{direction}: re-run" if n == 0 else None,
+            )
     ax.set_xlabel("trial")
-    ax.set_ylabel("reference gait speed ratio")
+    ax.set_ylabel("speed of the reference gait (cm/min)")
     ax.set_title("reference-gait drift" if summary.drift else "reference-gait drift (none yet)")
     ax.grid(alpha=0.3)
     if summary.drift:

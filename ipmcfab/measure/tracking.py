@@ -39,6 +39,10 @@ class TrackOptions:
         window_px: Lucas-Kanade window side (OpenCV's default 21).
         pyramid_levels: pyramid levels above the image (3 follows motions of ~8 x window / 2).
         max_fb_error_px: a feature is kept only if tracking it back lands within this distance.
+        max_deviation_px: a feature whose step differs from the median step by more than this
+            is dropped (stuck on an occluder's edge, slid along a shadow); re-detected
+            features must also agree with the median step when flowed back one frame, so a
+            static edge in front of the robot is not picked up.
         redetect_fraction: re-detect when fewer than this fraction of the first detection
             survive.
         min_features: below this many surviving features the step is declared lost.
@@ -50,6 +54,7 @@ class TrackOptions:
     window_px: int = 21
     pyramid_levels: int = 3
     max_fb_error_px: float = 1.0
+    max_deviation_px: float = 0.5
     redetect_fraction: float = 0.5
     min_features: int = 4
 
@@ -198,14 +203,27 @@ def track_video(
                     f"{path}: tracking lost at frame {index} ({int(good.sum())} features "
                     "left): use a smaller, more textured ROI or better lighting"
                 )
-            step = np.median((forward - points).reshape(-1, 2)[good], axis=0)
+            flow = (forward - points).reshape(-1, 2)
+            step = np.median(flow[good], axis=0)
+            good &= np.linalg.norm(flow - step, axis=1) < options.max_deviation_px
             centre = centre + step
             points = forward[good].reshape(-1, 1, 2)
             if points.shape[0] < options.redetect_fraction * n_first:
                 moved = (int(round(centre[0] - w / 2.0)), int(round(centre[1] - h / 2.0)), w, h)
                 fresh = _detect(cv2, gray, moved, options)
-                if fresh.shape[0] >= options.min_features:
-                    points, n_first = fresh, fresh.shape[0]
+                if fresh.shape[0]:
+                    # Keep only new features that came along with the robot over the last step.
+                    back_new, status_new, _ = cv2.calcOpticalFlowPyrLK(
+                        gray, prev, fresh, None, **lk
+                    )
+                    agree = (status_new.ravel() == 1) & (
+                        np.linalg.norm((fresh - back_new).reshape(-1, 2) - step, axis=1)
+                        < options.max_deviation_px
+                    )
+                    fresh = fresh[agree]
+                if points.shape[0] + fresh.shape[0] >= options.min_features:
+                    points = np.concatenate([points, fresh]).astype(np.float32)
+                    n_first = points.shape[0]
                     n_redetect += 1
             positions.append(centre.copy())
             counts.append(int(good.sum()))

@@ -1,0 +1,393 @@
+"""The campaign store: settings, suggested and measured trials, rebuilt from a durable log.
+
+A campaign is a folder. ``campaign.json`` (written once, atomically) holds the settings and the
+robot; ``log.jsonl`` (:mod:`ipmcfab.measure.trial_log`) holds every event -- a suggested trial,
+a measured trial -- and the state of the campaign is nothing but a replay of that log. This
+module knows nothing about optimisers (``ipmcfab.learning.campaign`` chooses the trials), so
+recording a measurement is quick and depends on nothing but the log.
+
+Directions: "right" is +x, toward the robot's front (the last module of its chain); a trial's
+speed is measured along its own direction, so a leftward trial that moved left has a positive
+speed. The robot's position is the sum of the trials' displacements from where it started.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import Field, ValidationError
+
+from ipmcfab.errors import CampaignError, DataError
+from ipmcfab.io import atomic_write_text
+from ipmcfab.measure.speed import read_positions_csv, speed_from_positions
+from ipmcfab.measure.trial_log import LOG_NAME, append_record, read_log, writer_lock
+from ipmcfab.specs.base import Spec, format_validation_error
+from ipmcfab.specs.robot import RobotSpec
+
+__all__ = [
+    "CONFIG_NAME",
+    "CampaignConfig",
+    "Suggestion",
+    "Trial",
+    "CampaignState",
+    "Direction",
+    "new_campaign",
+    "load_campaign",
+    "load_config",
+    "record_trial",
+    "direction_sign",
+    "next_direction",
+    "log_suggestion",
+]
+
+CONFIG_NAME = "campaign.json"
+Direction = Literal["right", "left"]
+FloatArray = NDArray[np.float64]
+
+
+class CampaignConfig(Spec):
+    """Settings of a campaign, stored in ``campaign.json``."""
+
+    kind: Literal["campaign"] = "campaign"
+    version: Literal[1] = 1
+    robot: RobotSpec = Field(description="The robot, copied in so the campaign is self-contained.")
+    actuators: tuple[str, ...] = Field(description="Actuator names in drive order.")
+    method: Literal["bo", "bo-residual", "pg"] = Field(default="bo")
+    prior: Literal["none", "model", "sim"] = Field(default="none")
+    target_cm_min: float | None = Field(
+        default=None, gt=0, description="Known reachable speed for PI; None = best observed."
+    )
+    time_aware: bool = Field(default=False, description="Forget old trials (timeaware module).")
+    epsilon: float | None = Field(
+        default=None, gt=0, lt=1, description="Fixed forgetting rate; None = learned."
+    )
+    trial_s: float = Field(default=60.0, gt=0, le=3600, description="Length of one trial (s).")
+    seed: int = Field(default=0, ge=0)
+    amplitude_v: float = Field(default=3.0, gt=0, le=10, description="Drive amplitude (V).")
+    frequency_hz: float = Field(default=0.05, gt=0, le=10, description="Drive frequency (Hz).")
+    reference_every: int = Field(
+        default=10, ge=0, description="Re-run the best gait every K-th trial (0 = never)."
+    )
+    created_utc: str = Field(default="", description="When the campaign was created.")
+
+    @property
+    def n_inputs(self) -> int:
+        """Optimised inputs: the phases of every actuator but body 1."""
+        return len(self.actuators) - 1
+
+
+@dataclass(frozen=True)
+class Suggestion:
+    """A pending trial.
+
+    Attributes:
+        index: trial number (0-based, over both directions).
+        direction: "right" (+x) or "left" (-x).
+        kind: "explore" (from the optimiser) or "reference" (re-run of the best gait).
+        phases_deg: (n_actuators,) phases, body 1 first at 0.
+        amplitude_v: (n_actuators,) amplitudes.
+    """
+
+    index: int
+    direction: Direction
+    kind: Literal["explore", "reference"]
+    phases_deg: FloatArray
+    amplitude_v: FloatArray
+
+
+@dataclass(frozen=True)
+class Trial:
+    """A recorded trial: a :class:`Suggestion` plus what was measured.
+
+    Attributes:
+        speed_cm_min: speed in the trial's direction (negative if it went the other way).
+        displacement_mm: signed displacement along +x during the trial.
+        source: "manual" or "track:<file>".
+    """
+
+    index: int
+    direction: Direction
+    kind: Literal["explore", "reference"]
+    phases_deg: FloatArray
+    amplitude_v: FloatArray
+    speed_cm_min: float
+    displacement_mm: float
+    source: str
+    recorded_utc: str
+
+
+@dataclass(frozen=True)
+class CampaignState:
+    """A campaign rebuilt from its folder.
+
+    Attributes:
+        folder: the campaign folder.
+        config: its settings.
+        trials: recorded trials in order.
+        pending: the suggested, not yet recorded trial, if any.
+        problems: what the log reader skipped (see :func:`~ipmcfab.measure.trial_log.read_log`).
+    """
+
+    folder: Path
+    config: CampaignConfig
+    trials: tuple[Trial, ...]
+    pending: Suggestion | None
+    problems: tuple[str, ...]
+
+    @property
+    def position_mm(self) -> float:
+        """Position along +x relative to where the campaign started (sum of displacements)."""
+        return float(sum(t.displacement_mm for t in self.trials))
+
+    def trials_in(self, direction: Direction) -> tuple[Trial, ...]:
+        """The recorded trials run in ``direction``, in order."""
+        return tuple(t for t in self.trials if t.direction == direction)
+
+    def best(self, direction: Direction) -> Trial | None:
+        """The trial with the highest measured speed in ``direction`` (first one on ties)."""
+        trials = self.trials_in(direction)
+        if not trials:
+            return None
+        return trials[int(np.argmax([t.speed_cm_min for t in trials]))]
+
+
+def direction_sign(direction: Direction) -> int:
+    """+1 for "right" (+x in the camera image), -1 for "left"."""
+    return 1 if direction == "right" else -1
+
+
+def _now() -> str:
+    return dt.datetime.now(dt.UTC).isoformat(timespec="seconds")
+
+
+def new_campaign(folder: str | Path, config: CampaignConfig) -> CampaignState:
+    """Create a campaign folder with ``campaign.json`` and an empty log.
+
+    Raises:
+        CampaignError: the folder already holds a campaign or other files.
+    """
+    folder = Path(folder)
+    if folder.exists() and (not folder.is_dir() or any(folder.iterdir())):
+        raise CampaignError(
+            f"{folder} already exists and is not an empty folder: choose a new campaign folder "
+            "(a campaign is never overwritten)"
+        )
+    folder.mkdir(parents=True, exist_ok=True)
+    if not config.created_utc:
+        config = config.model_copy(update={"created_utc": _now()})
+    text = json.dumps(config.model_dump(mode="json"), indent=2, sort_keys=True) + "\n"
+    atomic_write_text(folder / CONFIG_NAME, text)
+    (folder / LOG_NAME).touch()
+    return load_campaign(folder)
+
+
+def load_config(folder: Path) -> CampaignConfig:
+    path = folder / CONFIG_NAME
+    if not folder.is_dir():
+        raise CampaignError(f"{folder}: no such campaign folder (create it with campaign new)")
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise CampaignError(f"{path}: missing; {folder} is not a campaign folder") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise CampaignError(f"{path}: unreadable campaign settings ({exc})") from None
+    try:
+        return CampaignConfig.model_validate(data)
+    except ValidationError as exc:
+        raise CampaignError(f"{path}: {format_validation_error(exc)}") from None
+
+
+def _floats(record: dict[str, Any], key: str, n: int, where: str) -> FloatArray:
+    values = np.asarray(record.get(key), dtype=float)
+    if values.shape != (n,) or not np.all(np.isfinite(values)):
+        raise CampaignError(f"{where}: '{key}' must be {n} finite numbers")
+    return values
+
+
+def load_campaign(folder: str | Path) -> CampaignState:
+    """Rebuild a campaign from ``campaign.json`` and its log (no optimiser is involved).
+
+    Raises:
+        CampaignError: not a campaign folder, or a log whose records contradict each other.
+    """
+    folder = Path(folder)
+    config = load_config(folder)
+    contents = read_log(folder / LOG_NAME)
+    n = len(config.actuators)
+    trials: list[Trial] = []
+    pending: Suggestion | None = None
+    for number, record in enumerate(contents.records, start=1):
+        where = f"{folder / LOG_NAME}: line {number}"
+        try:
+            index = int(record["trial"])
+            direction = record["direction"]
+            kind = record["kind"]
+        except (KeyError, TypeError, ValueError):
+            raise CampaignError(f"{where}: record lacks trial, direction or kind") from None
+        if direction not in ("right", "left") or kind not in ("explore", "reference"):
+            raise CampaignError(f"{where}: unknown direction {direction!r} or kind {kind!r}")
+        phases = _floats(record, "phases_deg", n, where)
+        amplitude = _floats(record, "amplitude_v", n, where)
+        if record["type"] == "suggest":
+            if index != len(trials):
+                raise CampaignError(
+                    f"{where}: suggestion for trial {index}, expected {len(trials)}"
+                )
+            pending = Suggestion(index, direction, kind, phases, amplitude)
+        elif record["type"] == "trial":
+            if pending is None or index != pending.index:
+                raise CampaignError(f"{where}: trial {index} was recorded without a suggestion")
+            try:
+                speed = float(record["speed_cm_min"])
+                displacement = float(record["displacement_mm"])
+            except (KeyError, TypeError, ValueError):
+                message = f"{where}: trial lacks speed_cm_min or displacement_mm"
+                raise CampaignError(message) from None
+            trials.append(
+                Trial(
+                    index,
+                    direction,
+                    kind,
+                    phases,
+                    amplitude,
+                    speed,
+                    displacement,
+                    str(record.get("source", "manual")),
+                    str(record.get("utc", "")),
+                )
+            )
+            pending = None
+        else:
+            raise CampaignError(f"{where}: unknown record type {record['type']!r}")
+    return CampaignState(folder, config, tuple(trials), pending, contents.problems)
+
+
+def next_direction(state: CampaignState) -> Direction:
+    """Toward the origin: right of it (x > 0) the robot runs left, otherwise right."""
+    return "left" if state.position_mm > 0 else "right"
+
+
+def log_suggestion(state: CampaignState, suggestion: Suggestion) -> None:
+    """Append ``suggestion`` as the pending trial (call under :func:`writer_lock`)."""
+    if state.pending is not None or suggestion.index != len(state.trials):
+        raise CampaignError(f"{state.folder}: trial {suggestion.index} cannot be suggested now")
+    record = {
+        "type": "suggest",
+        "trial": suggestion.index,
+        "direction": suggestion.direction,
+        "kind": suggestion.kind,
+        "phases_deg": np.asarray(suggestion.phases_deg, dtype=float).tolist(),
+        "amplitude_v": np.asarray(suggestion.amplitude_v, dtype=float).tolist(),
+        "utc": _now(),
+    }
+    log = state.folder / LOG_NAME
+    append_record(log, record, read_log(log))
+
+
+def _measure(
+    direction: Direction,
+    trial_s: float,
+    speed_cm_min: float | None,
+    track: Path | None,
+    start_s: float | None,
+) -> tuple[float, float, str]:
+    """(speed in the trial's direction cm/min, displacement along +x mm, source)."""
+    sign = direction_sign(direction)
+    if track is not None:
+        series = read_positions_csv(track)
+        result = speed_from_positions(series.time_s, series.position_mm[:, 0], start_s, trial_s)
+        return sign * result.speed_cm_per_min, result.displacement_mm, f"track:{track.name}"
+    speed = float(speed_cm_min) if speed_cm_min is not None else float("nan")
+    return speed, sign * speed * trial_s / 60.0 * 10.0, "manual"
+
+
+def record_trial(
+    folder: str | Path,
+    speed_cm_min: float | None = None,
+    track: str | Path | None = None,
+    trial: int | None = None,
+    start_s: float | None = None,
+) -> tuple[Trial, bool]:
+    """Record the measured result of the pending trial (fsynced before returning).
+
+    Args:
+        folder: the campaign folder.
+        speed_cm_min: measured speed in the trial's direction (negative if it went backwards).
+        track: alternatively, a positions CSV (``ipmcfab track``); the speed is the displacement
+            along the trial's direction over ``trial_s`` from ``start_s`` (default: the first
+            sample), divided by ``trial_s``.
+        trial: the trial number the measurement belongs to. If given and that trial is already
+            recorded with the same measurement, nothing is written and ``(trial, False)``
+            returns, so a retried command never records a trial twice.
+        start_s: where the trial starts in the positions' clock (with ``track``).
+
+    Returns:
+        The recorded trial and whether it was written now.
+
+    Raises:
+        CampaignError: no pending trial, a wrong trial number, locked, damaged campaign.
+        DataError: a bad speed or positions file.
+    """
+    folder = Path(folder)
+    track_path = None if track is None else Path(track)
+    if (speed_cm_min is None) == (track_path is None):
+        raise DataError("give exactly one of --speed-cm-min and --track")
+    if speed_cm_min is not None and not np.isfinite(speed_cm_min):
+        raise DataError(f"--speed-cm-min must be a finite number, got {speed_cm_min}")
+    if trial is not None and trial < 0:
+        raise DataError(f"--trial must be >= 0, got {trial}")
+    load_config(folder)
+    with writer_lock(folder):
+        state = load_campaign(folder)
+        trial_s = state.config.trial_s
+        if trial is not None and trial < len(state.trials):
+            done = state.trials[trial]
+            again = _measure(done.direction, trial_s, speed_cm_min, track_path, start_s)[0]
+            if np.isclose(done.speed_cm_min, again, rtol=1e-9, atol=1e-12):
+                return done, False
+            raise CampaignError(
+                f"trial {trial} is already recorded with {done.speed_cm_min:g} cm/min, not "
+                f"{again:g}: a recorded trial is never changed"
+            )
+        pending = state.pending
+        if pending is None:
+            raise CampaignError(
+                f"{folder}: no pending trial to record: run 'ipmcfab campaign suggest {folder}' "
+                "and run the trial first"
+            )
+        if trial is not None and trial != pending.index:
+            raise CampaignError(f"--trial {trial} is not the pending trial ({pending.index})")
+        speed, displacement, source = _measure(
+            pending.direction, trial_s, speed_cm_min, track_path, start_s
+        )
+        recorded = Trial(
+            pending.index,
+            pending.direction,
+            pending.kind,
+            pending.phases_deg,
+            pending.amplitude_v,
+            speed,
+            displacement,
+            source,
+            _now(),
+        )
+        record = {
+            "type": "trial",
+            "trial": recorded.index,
+            "direction": recorded.direction,
+            "kind": recorded.kind,
+            "phases_deg": recorded.phases_deg.tolist(),
+            "amplitude_v": recorded.amplitude_v.tolist(),
+            "speed_cm_min": recorded.speed_cm_min,
+            "displacement_mm": recorded.displacement_mm,
+            "source": source,
+            "utc": recorded.recorded_utc,
+        }
+        append_record(folder / LOG_NAME, record, read_log(folder / LOG_NAME))
+    return recorded, True
