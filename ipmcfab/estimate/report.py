@@ -86,6 +86,8 @@ def estimate_input(
     if estimate.stiffness is not None and leg is not None:
         leg_part = _load_part(leg, ())
         leg_estimate = estimate_part(leg_part, load_constants(material or part_material(leg_part)))
+        if leg_estimate.friction_n_s_per_m is None:
+            raise SpecError(f"--leg {leg}: a {leg_part.kind}, not a gripper: name a gripper")
     rows = rows_from_part(estimate, leg_estimate)
     if leg_estimate is not None:
         rows += rows_from_part(leg_estimate)

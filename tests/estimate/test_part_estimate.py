@@ -1,0 +1,109 @@
+"""Estimates of whole parts: consistency with the pieces, the presets against Table 1, errors."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import trimesh
+
+from ipmcfab.errors import MeshError, SpecError
+from ipmcfab.estimate.constants import load_constants
+from ipmcfab.estimate.electrical import overlap_area_m2
+from ipmcfab.estimate.part_estimate import PartEstimate, estimate_part
+from ipmcfab.estimate.ring import ring_stiffness
+from ipmcfab.geometry import load_input
+from ipmcfab.geometry.part import Part
+
+from .rings import ring_part
+
+CONSTANTS = load_constants("xr-resin")
+
+
+@pytest.fixture(scope="module")
+def presets() -> tuple[PartEstimate, PartEstimate]:
+    body, leg = load_input("linear-actuator"), load_input("gripper")
+    assert isinstance(body, Part) and isinstance(leg, Part)
+    return estimate_part(body, CONSTANTS), estimate_part(leg, CONSTANTS)
+
+
+def test_ring_estimate_is_consistent_with_its_pieces() -> None:
+    part = ring_part(a_mm=12.0, b_mm=8.0, wall_mm=0.8, height_mm=5.0)
+    est = estimate_part(part, CONSTANTS)
+    s = CONSTANTS.length_scale
+    ext = np.array([part.region_area_mm2(i) for i in range(1, 5)]) * (s * 1e-3) ** 2
+    inn = np.array([part.region_area_mm2(i) for i in range(5, 9)]) * (s * 1e-3) ** 2
+    expected_c = CONSTANTS.specific_capacitance_f_m2 * overlap_area_m2(ext, inn).sum()
+    assert est.capacitance_f == pytest.approx(expected_c, rel=1e-12)
+    expected_m = (
+        CONSTANTS.hydrated_density_kg_m3 * part.volume_mm3 * s**3 * 1e-9
+        + CONSTANTS.electrode_areal_mass_kg_m2 * part.plated_area_mm2 * s**2 * 1e-6
+    )
+    assert est.mass_kg == pytest.approx(expected_m, rel=1e-12)
+    k = ring_stiffness(
+        12e-3 * s, 8e-3 * s, 0.8e-3 * s, 5e-3 * s, CONSTANTS.youngs_modulus_pa, 0.4
+    ).stiffness_n_per_m
+    assert est.stiffness_n_per_m == pytest.approx(k, rel=1e-12)
+    assert est.time_constant_s == pytest.approx(est.resistance_ohm * est.capacitance_f)
+    assert est.corner_frequency_rad_s == pytest.approx(1 / est.time_constant_s)
+    assert est.alpha_n_per_c is not None and est.alpha_n_per_c > 0
+
+
+def test_swelling_scales_area_and_stiffness() -> None:
+    part = ring_part()
+    dry = estimate_part(part, replace(CONSTANTS, hydration_linear_swelling=0.0))
+    wet = estimate_part(part, replace(CONSTANTS, hydration_linear_swelling=0.2))
+    assert wet.capacitance_f == pytest.approx(dry.capacitance_f * 1.2**2, rel=1e-12)
+    assert wet.stiffness_n_per_m == pytest.approx(dry.stiffness_n_per_m * 1.2, rel=1e-9)
+    assert wet.electrical.ionic_resistance_ohm == pytest.approx(
+        dry.electrical.ionic_resistance_ohm / 1.2, rel=1e-9
+    )
+
+
+def test_presets_land_in_table1_ranges(presets: tuple[PartEstimate, PartEstimate]) -> None:
+    body_est, leg_est = presets
+    for est in presets:  # Table 1: R 100-260 ohm, C 16-56 mF, tau 2.2-10.9 s
+        assert 100 <= est.resistance_ohm <= 260
+        assert 16e-3 <= est.capacitance_f <= 56e-3
+        assert 2.0 <= est.time_constant_s <= 11.0
+    body = body_est.to_body_parameters(end_leg=leg_est)
+    assert 0.65e2 <= body.stiffness_n_per_m <= 1.3e2  # 0.65-1.3 N/cm
+    assert 0.7e-3 <= body.inner_mass_kg <= body.end_mass_kg <= 1.4e-3  # m2 0.7-1.0, m1 1.2-1.4 g
+    assert 50e-3 <= body.damping_n_s_per_m <= 70e-3  # b 59-63 dyn s/cm
+    assert 50e-3 <= body.friction_n_s_per_m <= 70e-3  # c 56-57 dyn s/cm
+    assert body.friction_n_s_per_m == leg_est.friction_n_s_per_m
+
+
+def test_imported_mesh_with_face_groups_gets_r_and_c_but_no_stiffness() -> None:
+    part = replace(ring_part(), kind="mesh", info={})
+    est = estimate_part(part, CONSTANTS)
+    ref = estimate_part(ring_part(), CONSTANTS)
+    # The wall is measured on the mesh, so R differs from the generated part's by little.
+    assert est.capacitance_f == pytest.approx(ref.capacitance_f, rel=1e-12)
+    assert est.resistance_ohm == pytest.approx(ref.resistance_ohm, rel=1e-2)
+    assert est.stiffness is None and est.coupling is None and est.friction_n_s_per_m is None
+    with pytest.raises(SpecError, match="not a linear actuator"):
+        est.to_body_parameters(friction_n_s_per_m=0.05)
+
+
+def test_actuator_without_its_dimensions_is_refused() -> None:
+    part = ring_part(with_info=False)
+    with pytest.raises(SpecError, match="a_mm, b_mm, wall_mm, height_mm") as info:
+        estimate_part(part, CONSTANTS)
+    assert "\n" not in str(info.value)
+
+
+def test_mesh_without_electrode_pairs_is_refused() -> None:
+    part = Part.whole_surface(trimesh.creation.icosphere(), "blob")
+    with pytest.raises(MeshError, match="face groups"):
+        estimate_part(part, CONSTANTS)
+
+
+def test_body_needs_a_leg_friction(presets: tuple[PartEstimate, PartEstimate]) -> None:
+    body, _ = presets
+    with pytest.raises(SpecError, match="friction"):
+        body.to_body_parameters()
+    params = body.to_body_parameters(friction_n_s_per_m=0.01)
+    assert params.end_mass_kg == pytest.approx(body.mass_kg / 2)
+    assert params.friction_n_s_per_m == 0.01
