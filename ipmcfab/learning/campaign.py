@@ -85,17 +85,20 @@ OptimizerFactory = Callable[[CampaignConfig, Direction], AskTellOptimizer]
 
 
 def resolve_robot(name_or_path: str) -> RobotSpec:
-    """A robot spec from a preset name, a TOML path, or a bare chain such as ``LBBL``.
+    """A robot spec from a preset name (``crawler-lbbl``), a TOML path, or a chain (``LBBL``).
 
     Raises:
-        SpecError: unknown robot, invalid spec.
+        SpecError: unknown robot, or an invalid spec.
     """
     try:
         path = find_preset(name_or_path)
     except SpecError:
         if re.fullmatch(r"[LBlb]+", name_or_path):
             return RobotSpec(kind="robot", name=name_or_path.lower(), chain=name_or_path)
-        raise
+        raise SpecError(
+            f"unknown robot {name_or_path!r}: give a robot preset (crawler-lbbl, crawler-lblbl), "
+            "a robot TOML file, or a chain of L (leg) and B (body) such as LBBL"
+        ) from None
     return load_spec(RobotSpec, path)
 
 

@@ -25,7 +25,7 @@ from pydantic import Field, ValidationError
 
 from ipmcfab.errors import CampaignError, DataError
 from ipmcfab.io import atomic_write_text
-from ipmcfab.measure.speed import read_positions_csv, speed_from_positions
+from ipmcfab.measure.speed import PositionSeries, read_positions_csv, speed_from_positions
 from ipmcfab.measure.trial_log import LOG_NAME, append_record, read_log, writer_lock
 from ipmcfab.specs.base import Spec, format_validation_error
 from ipmcfab.specs.robot import RobotSpec
@@ -294,15 +294,15 @@ def _measure(
     direction: Direction,
     trial_s: float,
     speed_cm_min: float | None,
-    track: Path | None,
+    series: PositionSeries | None,
+    track_name: str,
     start_s: float | None,
 ) -> tuple[float, float, str]:
     """(speed in the trial's direction cm/min, displacement along +x mm, source)."""
     sign = direction_sign(direction)
-    if track is not None:
-        series = read_positions_csv(track)
+    if series is not None:
         result = speed_from_positions(series.time_s, series.position_mm[:, 0], start_s, trial_s)
-        return sign * result.speed_cm_per_min, result.displacement_mm, f"track:{track.name}"
+        return sign * result.speed_cm_per_min, result.displacement_mm, f"track:{track_name}"
     speed = float(speed_cm_min) if speed_cm_min is not None else float("nan")
     return speed, sign * speed * trial_s / 60.0 * 10.0, "manual"
 
@@ -343,12 +343,15 @@ def record_trial(
     if trial is not None and trial < 0:
         raise DataError(f"--trial must be >= 0, got {trial}")
     load_config(folder)
+    # Read the positions before taking the lock: a bad file fails early and holds no one up.
+    series = None if track_path is None else read_positions_csv(track_path)
+    track_name = "" if track_path is None else track_path.name
     with writer_lock(folder):
         state = load_campaign(folder)
         trial_s = state.config.trial_s
         if trial is not None and trial < len(state.trials):
             done = state.trials[trial]
-            again = _measure(done.direction, trial_s, speed_cm_min, track_path, start_s)[0]
+            again = _measure(done.direction, trial_s, speed_cm_min, series, track_name, start_s)[0]
             if np.isclose(done.speed_cm_min, again, rtol=1e-9, atol=1e-12):
                 return done, False
             raise CampaignError(
@@ -364,7 +367,7 @@ def record_trial(
         if trial is not None and trial != pending.index:
             raise CampaignError(f"--trial {trial} is not the pending trial ({pending.index})")
         speed, displacement, source = _measure(
-            pending.direction, trial_s, speed_cm_min, track_path, start_s
+            pending.direction, trial_s, speed_cm_min, series, track_name, start_s
         )
         recorded = Trial(
             pending.index,
