@@ -1,0 +1,317 @@
+"""The crawler as a chain of lumped masses, springs, dampers and switchable leg friction.
+
+This is the default model of the paper's "Dynamics modeling and parameter estimation" section
+(Fig. 4, Fig. 5a2, Eqs. 1-5), turned into numbers. Every modelling choice the paper leaves open
+is written here as an assumption:
+
+* **Nodes and masses.** A chain of ``n_b`` bodies (B) has ``n_b + 1`` nodes. The rear node's
+  mass is body 1's end mass m1, the front node's the last body's m1, an inner node's the sum of
+  its two bodies' inner masses m2 (Table 1 lists m1 and m2 per body actuator; the paper's
+  Fig. 5a2 masses m_1..m_n are node masses, a different use of the same letters).
+* **Bodies.** Body i carries its damper b_i and spring k_i between nodes i and i+1 and, through
+  the force transducer of Eq. 2 (F = alpha/s applied to the current, i.e. F = alpha q), a force
+  F_i = alpha q_i that extends it: node i is pushed back, node i+1 forward (Eqs. 3-5).
+* **Legs** sit on nodes: a leg before the j-th body (counting from zero) sits on node j, so
+  LBBL has legs on nodes 0 and 2 and LBLBL on nodes 0, 1 and 2. Two adjacent legs (LL) would
+  share a node and are refused.
+* **Leg friction** (assumption, after the paper's "variable damping elements" c_i): a viscous
+  coefficient ``c = c_closed (c_open_frac + (1 - c_open_frac) g)`` with
+  ``g = (1 - tanh(q_leg / (grip_width_frac C_leg A_leg))) / 2``: a leg charged negatively grips
+  (the paper reverses the polarity to close the gripper), an open leg keeps ``c_open_frac = 0.05``
+  of its grip. ``c_closed`` is the Table 1 c of the adjacent body (the mean of the two bodies'
+  for an inner node). ``C_leg`` here is the leg's nominal capacitance, so the switching
+  threshold is a fixed property of the gripper even when the plant degrades C.
+* **A node without a leg** drags on the tube with a constant ``idle_friction_frac = 0.1`` of body
+  1's c (assumption: the bare joint touches the tube lightly).
+
+Actuator order everywhere: bodies rear to front, then legs rear to front (the paper's Table 2
+columns). Units are SI throughout.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ipmcfab.dynamics.calibration import CALIBRATED_ALPHA
+from ipmcfab.errors import SpecError
+from ipmcfab.estimate.parameters import RobotParameters, measured_parameters
+from ipmcfab.specs.robot import RobotSpec
+
+__all__ = [
+    "ChainModel",
+    "chain_model",
+    "model_for_robot",
+    "actuator_names",
+    "validate_chain",
+    "C_OPEN_FRAC",
+    "GRIP_WIDTH_FRAC",
+    "IDLE_FRICTION_FRAC",
+]
+
+FloatArray = NDArray[np.float64]
+
+#: Fraction of the closed-grip friction an open leg keeps (assumption, issue 5 default model).
+C_OPEN_FRAC = 0.05
+#: Width of the grip switch as a fraction of the leg's full charge C A (assumption, issue 5).
+GRIP_WIDTH_FRAC = 0.1
+#: Friction of a node without a leg, as a fraction of body 1's c (assumption, issue 5).
+IDLE_FRICTION_FRAC = 0.1
+
+
+def validate_chain(chain: str) -> str:
+    """Return ``chain`` upper-cased after checking it is a valid L/B chain (rear to front).
+
+    Raises:
+        SpecError: unknown letters, no body, or two adjacent legs.
+    """
+    text = chain.strip().upper()
+    bad = sorted(set(text) - {"L", "B"})
+    if bad:
+        raise SpecError(
+            f"chain {chain!r}: unknown module letter(s) {''.join(bad)}: use L (leg) and B (body)"
+        )
+    if "B" not in text:
+        raise SpecError(f"chain {chain!r}: a chain needs at least one B (body)")
+    if "LL" in text:
+        raise SpecError(
+            f"chain {chain!r}: two legs (LL) cannot be adjacent: put a body between them"
+        )
+    return text
+
+
+def _leg_nodes(chain: str) -> tuple[int, ...]:
+    """Node index of each leg, rear to front: the number of bodies before it."""
+    nodes = []
+    bodies_seen = 0
+    for letter in chain:
+        if letter == "B":
+            bodies_seen += 1
+        else:
+            nodes.append(bodies_seen)
+    return tuple(nodes)
+
+
+def actuator_names(chain: str | ChainModel) -> list[str]:
+    """Names of the actuators in the order every phase vector uses.
+
+    Bodies rear to front, then legs rear to front: ``LBBL`` gives
+    ``["body 1", "body 2", "leg 1", "leg 2"]`` (the paper's Table 2 calls LBBL's front leg
+    "leg 3" because it is Table 1's third leg actuator; here legs are numbered along the chain).
+    """
+    text = chain.chain if isinstance(chain, ChainModel) else validate_chain(chain)
+    n_bodies, n_legs = text.count("B"), text.count("L")
+    return [f"body {i + 1}" for i in range(n_bodies)] + [f"leg {i + 1}" for i in range(n_legs)]
+
+
+def _readonly(values: Any) -> FloatArray:
+    array = np.array(values, dtype=np.float64)
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True, eq=False)
+class ChainModel:
+    """Every number the simulators need, in SI, for one robot.
+
+    Attributes (shapes: ``n_a`` actuators = ``n_b`` bodies then ``n_l`` legs, ``n`` nodes):
+        chain: the module letters, rear to front (``"LBBL"``).
+        resistance_ohm: (n_a,) actuator R (Eq. 1).
+        capacitance_f: (n_a,) actuator C (Eq. 1).
+        alpha_n_per_c: (n_b,) force per charge of each body (Eq. 2), N/C.
+        node_mass_kg: (n,) lumped node masses.
+        damping_n_s_per_m: (n_b,) b_i between nodes i and i+1.
+        stiffness_n_per_m: (n_b,) k_i between nodes i and i+1.
+        node_friction_n_s_per_m: (n,) c_closed of a leg node, the constant c of a bare node.
+        leg_nodes: (n_l,) node index of each leg.
+        grip_capacitance_f: (n_l,) the C that sets each leg's switching threshold (nominal).
+        c_open_frac: friction an open leg keeps, as a fraction of its c_closed.
+        grip_width_frac: switch width as a fraction of the leg's C A.
+        source: where the parameters came from.
+    """
+
+    chain: str
+    resistance_ohm: FloatArray
+    capacitance_f: FloatArray
+    alpha_n_per_c: FloatArray
+    node_mass_kg: FloatArray
+    damping_n_s_per_m: FloatArray
+    stiffness_n_per_m: FloatArray
+    node_friction_n_s_per_m: FloatArray
+    leg_nodes: tuple[int, ...]
+    grip_capacitance_f: FloatArray
+    c_open_frac: float = C_OPEN_FRAC
+    grip_width_frac: float = GRIP_WIDTH_FRAC
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        n_b, n_l = self.n_bodies, self.n_legs
+        expected = {
+            "resistance_ohm": (self.resistance_ohm, n_b + n_l),
+            "capacitance_f": (self.capacitance_f, n_b + n_l),
+            "alpha_n_per_c": (self.alpha_n_per_c, n_b),
+            "node_mass_kg": (self.node_mass_kg, n_b + 1),
+            "damping_n_s_per_m": (self.damping_n_s_per_m, n_b),
+            "stiffness_n_per_m": (self.stiffness_n_per_m, n_b),
+            "node_friction_n_s_per_m": (self.node_friction_n_s_per_m, n_b + 1),
+            "grip_capacitance_f": (self.grip_capacitance_f, n_l),
+        }
+        for name, (values, size) in expected.items():
+            if values.shape != (size,):
+                raise SpecError(f"{name} must have shape ({size},), got {values.shape}")
+            if not np.all(np.isfinite(values)) or not np.all(values > 0):
+                raise SpecError(f"{name} must be positive and finite, got {values.tolist()}")
+        if len(self.leg_nodes) != n_l:
+            raise SpecError(f"leg_nodes must list {n_l} nodes, got {self.leg_nodes}")
+        if not 0 < self.c_open_frac <= 1:
+            raise SpecError(f"c_open_frac must be in (0, 1], got {self.c_open_frac}")
+        if not self.grip_width_frac > 0:
+            raise SpecError(f"grip_width_frac must be positive, got {self.grip_width_frac}")
+
+    @property
+    def n_bodies(self) -> int:
+        """Number of bodies (B)."""
+        return self.chain.count("B")
+
+    @property
+    def n_legs(self) -> int:
+        """Number of legs (L)."""
+        return self.chain.count("L")
+
+    @property
+    def n_nodes(self) -> int:
+        """Number of nodes, ``n_bodies + 1``."""
+        return self.n_bodies + 1
+
+    @property
+    def n_actuators(self) -> int:
+        """Number of actuators (length of a phase vector)."""
+        return self.n_bodies + self.n_legs
+
+    @property
+    def time_constant_s(self) -> FloatArray:
+        """(n_a,) each actuator's own RC (s)."""
+        return self.resistance_ohm * self.capacitance_f
+
+    @property
+    def leg_mask(self) -> NDArray[np.bool_]:
+        """(n,) True where a node carries a leg."""
+        mask = np.zeros(self.n_nodes, dtype=bool)
+        mask[list(self.leg_nodes)] = True
+        return mask
+
+    def with_alpha(self, alpha_n_per_c: float | FloatArray) -> ChainModel:
+        """Return a copy with every body's alpha set to ``alpha_n_per_c`` (N/C)."""
+        alpha = np.broadcast_to(np.asarray(alpha_n_per_c, dtype=float), (self.n_bodies,))
+        return self.replace(alpha_n_per_c=alpha)
+
+    def replace(self, **changes: Any) -> ChainModel:
+        """Return a copy with the named fields changed (arrays are copied read-only)."""
+        fields = {
+            name: getattr(self, name)
+            for name in (
+                "chain",
+                "resistance_ohm",
+                "capacitance_f",
+                "alpha_n_per_c",
+                "node_mass_kg",
+                "damping_n_s_per_m",
+                "stiffness_n_per_m",
+                "node_friction_n_s_per_m",
+                "leg_nodes",
+                "grip_capacitance_f",
+                "c_open_frac",
+                "grip_width_frac",
+                "source",
+            )
+        }
+        fields.update(changes)
+        for name, value in fields.items():
+            if isinstance(value, np.ndarray) or (
+                isinstance(value, list | tuple) and name != "leg_nodes"
+            ):
+                fields[name] = _readonly(value)
+        return ChainModel(**fields)
+
+
+def chain_model(params: RobotParameters, alpha_n_per_c: float = CALIBRATED_ALPHA) -> ChainModel:
+    """Build the chain model of a robot from its actuator parameters (SI).
+
+    Args:
+        params: every body and leg, rear to front (``measured_parameters`` or an estimate).
+        alpha_n_per_c: force per transferred charge of every body (N/C); default the value
+            calibrated to the paper's 2.9 cm/min
+            (:data:`~ipmcfab.dynamics.calibration.CALIBRATED_ALPHA`).
+
+    Returns:
+        The :class:`ChainModel`; nodes, masses and frictions follow the module docstring.
+    """
+    if not (np.isfinite(alpha_n_per_c) and alpha_n_per_c > 0):
+        raise SpecError(f"alpha_n_per_c must be positive, got {alpha_n_per_c}")
+    chain = validate_chain(params.chain)
+    bodies, legs = params.bodies, params.legs
+    n_b = len(bodies)
+    m1 = np.array([b.end_mass_kg for b in bodies])
+    m2 = np.array([b.inner_mass_kg for b in bodies])
+    mass = np.empty(n_b + 1)
+    mass[0], mass[-1] = m1[0], m1[-1]
+    mass[1:-1] = m2[:-1] + m2[1:]
+    c_body = np.array([b.friction_n_s_per_m for b in bodies])
+    # c_closed of each node: the adjacent body's c, the mean of the two for an inner node.
+    c_node = np.empty(n_b + 1)
+    c_node[0], c_node[-1] = c_body[0], c_body[-1]
+    c_node[1:-1] = 0.5 * (c_body[:-1] + c_body[1:])
+    leg_nodes = _leg_nodes(chain)
+    bare = np.ones(n_b + 1, dtype=bool)
+    bare[list(leg_nodes)] = False
+    c_node[bare] = IDLE_FRICTION_FRAC * c_body[0]
+    electrical = [b.electrical for b in bodies] + [leg.electrical for leg in legs]
+    return ChainModel(
+        chain=chain,
+        resistance_ohm=_readonly([e.resistance_ohm for e in electrical]),
+        capacitance_f=_readonly([e.capacitance_f for e in electrical]),
+        alpha_n_per_c=_readonly(np.full(n_b, float(alpha_n_per_c))),
+        node_mass_kg=_readonly(mass),
+        damping_n_s_per_m=_readonly([b.damping_n_s_per_m for b in bodies]),
+        stiffness_n_per_m=_readonly([b.stiffness_n_per_m for b in bodies]),
+        node_friction_n_s_per_m=_readonly(c_node),
+        leg_nodes=leg_nodes,
+        grip_capacitance_f=_readonly([leg.electrical.capacitance_f for leg in legs]),
+        source=params.source,
+    )
+
+
+def model_for_robot(
+    robot_spec: RobotSpec | str,
+    spec_path: str | Path | None = None,
+    alpha_n_per_c: float = CALIBRATED_ALPHA,
+) -> ChainModel:
+    """The chain model of a robot spec (or of a bare chain string such as ``"LBBL"``).
+
+    ``parameters = "measured"`` takes Table 1 (``measured_parameters``), with the spec's
+    ``body_actuators`` / ``leg_actuators`` if given; ``parameters = "estimate"`` asks
+    ``ipmcfab.estimate.robot_parameters(spec, spec_path)`` for parameters estimated from the
+    printed parts (dynamics itself never looks at geometry).
+    """
+    if isinstance(robot_spec, str):
+        params = measured_parameters(validate_chain(robot_spec))
+        return chain_model(params, alpha_n_per_c)
+    chain = validate_chain(robot_spec.chain)
+    if robot_spec.parameters == "measured":
+        params = measured_parameters(chain, robot_spec.body_actuators, robot_spec.leg_actuators)
+    else:
+        import ipmcfab.estimate as estimate
+
+        estimator = getattr(estimate, "robot_parameters", None)
+        if estimator is None:
+            raise SpecError(
+                f"robot {robot_spec.name!r}: parameters = 'estimate' needs "
+                "ipmcfab.estimate.robot_parameters, which this installation lacks: "
+                "use parameters = 'measured'"
+            )
+        params = estimator(robot_spec, spec_path)
+    return chain_model(params, alpha_n_per_c)

@@ -1,0 +1,124 @@
+"""The actuators' RC circuits driven by sines, in closed form, and the legs' grip.
+
+Eq. 1 of the paper, ``I/V = (s/R) / (s + 1/RC)``, is the circuit ``R dq/dt + q/C = V(t)`` for
+the transferred charge q (I = dq/dt). With the drive ``V = A sin(w t + phi)`` and ``q(0) = 0``
+it solves exactly (tau = RC):
+
+    q(t)  = K [(cos phi + w tau sin phi) sin wt + (sin phi - w tau cos phi) cos wt]
+            - K (sin phi - w tau cos phi) exp(-t / tau),       K = C A / (1 + (w tau)^2),
+
+the steady sine (amplitude ``C A / sqrt(1 + (w tau)^2)``, lag ``atan(w tau)``) plus the decaying
+start-up transient that makes q(0) = 0. So every simulator here evaluates charges and currents
+from three coefficients per actuator instead of integrating them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["ChargeCoefficients", "charge_coefficients", "grip_fraction", "leg_friction"]
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class ChargeCoefficients:
+    """``q(t) = sin_c sin(wt) + cos_c cos(wt) + exp_c exp(-t/tau)`` for each gait and actuator.
+
+    Attributes:
+        sin_c, cos_c, exp_c: (..., n_a) coefficients in coulomb.
+        omega_rad_s: drive angular frequency w.
+        tau_s: (n_a,) RC of each actuator.
+    """
+
+    sin_c: FloatArray
+    cos_c: FloatArray
+    exp_c: FloatArray
+    omega_rad_s: float
+    tau_s: FloatArray
+
+    def charge(self, time_s: FloatArray) -> FloatArray:
+        """Charges at ``time_s`` (n_t,): returns (..., n_t, n_a) in C."""
+        t = np.asarray(time_s, dtype=float)[:, None]
+        wt = self.omega_rad_s * t
+        decay = np.exp(-t / self.tau_s)
+        return (
+            self.sin_c[..., None, :] * np.sin(wt)
+            + self.cos_c[..., None, :] * np.cos(wt)
+            + self.exp_c[..., None, :] * decay
+        )
+
+    def current(self, time_s: FloatArray) -> FloatArray:
+        """Currents dq/dt at ``time_s`` (n_t,): returns (..., n_t, n_a) in A."""
+        t = np.asarray(time_s, dtype=float)[:, None]
+        w = self.omega_rad_s
+        decay = np.exp(-t / self.tau_s)
+        return (
+            w * self.sin_c[..., None, :] * np.cos(w * t)
+            - w * self.cos_c[..., None, :] * np.sin(w * t)
+            - (self.exp_c / self.tau_s)[..., None, :] * decay
+        )
+
+
+def charge_coefficients(
+    phases_rad: FloatArray,
+    amplitude_v: FloatArray,
+    frequency_hz: float,
+    resistance_ohm: FloatArray,
+    capacitance_f: FloatArray,
+) -> ChargeCoefficients:
+    """Closed-form charge of RC actuators driven by ``A sin(2 pi f t + phi)`` from q(0) = 0.
+
+    Args:
+        phases_rad: (..., n_a) phase of each actuator's drive (rad).
+        amplitude_v: (..., n_a) or broadcastable, drive amplitude A (V).
+        frequency_hz: drive frequency f (Hz), shared by all actuators.
+        resistance_ohm, capacitance_f: (n_a,) each actuator's R and C.
+
+    Returns:
+        The coefficients of the module docstring's formula.
+    """
+    phi = np.asarray(phases_rad, dtype=float)
+    amp = np.broadcast_to(np.asarray(amplitude_v, dtype=float), phi.shape)
+    w = 2.0 * np.pi * float(frequency_hz)
+    tau = np.asarray(resistance_ohm, dtype=float) * np.asarray(capacitance_f, dtype=float)
+    wt = w * tau
+    gain = np.asarray(capacitance_f, dtype=float) * amp / (1.0 + wt**2)
+    sin_phi, cos_phi = np.sin(phi), np.cos(phi)
+    cos_c = gain * (sin_phi - wt * cos_phi)
+    return ChargeCoefficients(
+        sin_c=gain * (cos_phi + wt * sin_phi),
+        cos_c=cos_c,
+        exp_c=-cos_c,
+        omega_rad_s=w,
+        tau_s=tau,
+    )
+
+
+def grip_fraction(
+    leg_charge_c: FloatArray, grip_capacitance_f: FloatArray, amplitude_v: FloatArray, width: float
+) -> FloatArray:
+    """How closed each leg is, ``g = (1 - tanh(q / (width C A))) / 2`` in [0, 1].
+
+    A negative charge closes the gripper (the paper drives the gripper closed with reversed
+    polarity); ``width`` (0.1 by default) sets how sharp the switch is relative to the leg's
+    full charge C A.
+    """
+    scale = width * np.asarray(grip_capacitance_f) * np.asarray(amplitude_v)
+    return 0.5 * (1.0 - np.tanh(np.asarray(leg_charge_c) / scale))
+
+
+def leg_friction(
+    leg_charge_c: FloatArray,
+    closed_friction_n_s_per_m: FloatArray,
+    grip_capacitance_f: FloatArray,
+    amplitude_v: FloatArray,
+    c_open_frac: float,
+    width: float,
+) -> FloatArray:
+    """Leg friction ``c = c_closed (c_open_frac + (1 - c_open_frac) g)`` (N s/m), same shape."""
+    g = grip_fraction(leg_charge_c, grip_capacitance_f, amplitude_v, width)
+    return np.asarray(closed_friction_n_s_per_m) * (c_open_frac + (1.0 - c_open_frac) * g)

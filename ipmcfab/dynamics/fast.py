@@ -1,0 +1,293 @@
+"""The fast simulator: a slow-manifold reduction of Eq. 6, batched over gaits.
+
+Derivation (singular perturbation of the mechanics). Write the chain as
+``M x'' + (B + C(t)) x' + K x = B1 alpha q(t)``. Its internal modes are fast: with Table 1's
+numbers ``b/k ~ c/k ~ 0.5 ms`` and ``sqrt(m/k) ~ 3 ms``, against a drive period of 20 s. Split
+the displacements into the mass centre X and internal displacements d,
+``x = X 1 + d`` with ``sum_j m_j d_j = 0``.
+
+1. *Internal balance.* On the slow time scale the springs carry the actuator forces:
+   ``K d = B1 F - [M x'' + (B + C) x']``. The bracket is smaller than the spring forces by
+   ``w c / k``, ``w b / k`` and ``w^2 m / k`` (~1e-4 and ~1e-6 at 0.05 Hz), so to that order
+   ``K d = B1 F``: body i's extension is ``d_{i+1} - d_i = F_i / k_i = alpha_i q_i / k_i``,
+   and d follows in closed form from the closed-form charges (``electrical.py``).
+2. *Rigid mode, kept exactly.* Summing Eq. 6 over all nodes cancels every internal force
+   (``1^T B = 1^T K = 1^T B1 = 0``), leaving
+   ``M_tot X'' = -sum_j c_j(t) (X' + d_j')``. This mode is *not* fast when the legs are open:
+   ``M_tot / sum_j c_j`` reaches ~0.4 s for LBBL, so inertia is kept. With ``V = X'``,
+   ``S(t) = sum_j c_j(t)`` and ``h(t) = sum_j c_j(t) d_j'(t)``, it is the scalar linear ODE
+
+       V' = -a(t) V + u(t),      a = S / M_tot,   u = -h / M_tot,   V(0) = 0 (from rest).
+
+3. *Exact-in-the-step integration.* On each step of a uniform grid, a is held at the mean of
+   its end values and u is linear; that linear ODE is solved exactly with the phi functions
+   ``phi_k(z)`` (z = -a dt) for V and for its integral X (a second-order exponential
+   integrator that stays stable however fast the legs grip).
+
+The speed is the mean node displacement at the end over the duration, as in the reference:
+``X(T) + mean_j d_j(T)`` (X(0) = 0 and d(0) = 0 because q(0) = 0). Work is vectorised over
+gaits (chunks of gaits, time loop of two multiply-adds per step); the reference simulator is
+``reference.py``, and tests and ``benchmarks/dynamics.py`` check the two agree within 1 %.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ipmcfab.dynamics.chain import ChainModel
+from ipmcfab.dynamics.electrical import ChargeCoefficients, charge_coefficients
+from ipmcfab.dynamics.statespace import chain_laplacian
+
+__all__ = [
+    "FastResult",
+    "DEFAULT_STEP_S",
+    "GAIT_CHUNK",
+    "phi_functions",
+    "internal_displacement_matrix",
+    "simulate_fast",
+]
+
+FloatArray = NDArray[np.float64]
+
+#: Time step of the fast simulator (s), from a convergence study against the reference on 30
+#: random gaits per chain: worst relative speed error 0.04 % at 0.05 s (0.12 % at 0.1 s).
+DEFAULT_STEP_S = 0.05
+#: Gaits simulated at once: small enough for the chunk's arrays to stay in cache.
+GAIT_CHUNK = 128
+_M_S_TO_CM_MIN = 6000.0
+
+
+@dataclass(frozen=True)
+class FastResult:
+    """Fast-simulator output for a batch of gaits.
+
+    Attributes:
+        speed_cm_min: (n_gaits,) mean node displacement at the end over the duration.
+        time_s: (n_t,) grid, only when trajectories were requested (else empty).
+        position_m: (n_gaits, n_t, n) node positions, only when requested (else empty).
+        charge_c: (n_gaits, n_t, n_a) charges, only when requested (else empty).
+    """
+
+    speed_cm_min: FloatArray
+    time_s: FloatArray
+    position_m: FloatArray
+    charge_c: FloatArray
+
+
+def phi_functions(z: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """``exp(z)`` and ``phi1 = (e^z - 1)/z``, ``phi2 = (phi1 - 1)/z``, ``phi3 = (phi2 - 1/2)/z``.
+
+    The recurrences lose about ``eps / z^2`` and are used for |z| >= 0.05; below, the Taylor
+    series ``phi_k = sum_j z^j / (j + k)!`` to z^4 (truncation below 1e-9).
+    """
+    z = np.asarray(z, dtype=float)
+    small = np.abs(z) < 0.05
+    zs = np.where(small, 1.0, z)
+    em1 = np.expm1(zs)
+    phi1 = em1 / zs
+    phi2 = (phi1 - 1.0) / zs
+    phi3 = (phi2 - 0.5) / zs
+    if np.any(small):
+        zz = z[small]
+        phi1[small] = 1 + zz * (1 / 2 + zz * (1 / 6 + zz * (1 / 24 + zz / 120)))
+        phi2[small] = 1 / 2 + zz * (1 / 6 + zz * (1 / 24 + zz * (1 / 120 + zz / 720)))
+        phi3[small] = 1 / 6 + zz * (1 / 24 + zz * (1 / 120 + zz * (1 / 720 + zz / 5040)))
+    return np.exp(z), phi1, phi2, phi3
+
+
+def internal_displacement_matrix(model: ChainModel) -> FloatArray:
+    """(n, n_b) matrix W with ``d = W (alpha q / k)``: internal displacements from extensions.
+
+    Node j sits at the sum of the extensions of bodies 0..j-1 (rear node fixed), minus the
+    mass-weighted mean so that ``sum_j m_j d_j = 0`` (d measured from the mass centre).
+    """
+    n, n_b = model.n_nodes, model.n_bodies
+    cumulative = np.tril(np.ones((n, n_b)), k=-1)  # node j gets bodies i < j
+    mass = model.node_mass_kg
+    return cumulative - (mass @ cumulative) / mass.sum()
+
+
+def _normalise(
+    model: ChainModel, phases_deg: FloatArray, amplitude_v: float | FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    phases = np.asarray(phases_deg, dtype=float)
+    if phases.ndim == 1:
+        phases = phases[None, :]
+    amplitude = np.broadcast_to(np.asarray(amplitude_v, dtype=float), phases.shape)
+    return phases, amplitude
+
+
+def _rigid_mode(
+    phis: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+    u: FloatArray,
+    step_s: float,
+) -> tuple[FloatArray, FloatArray]:
+    """Integrate ``V' = -a V + u`` from V = X = 0 on the grid.
+
+    Args:
+        phis: :func:`phi_functions` of ``-a dt`` on each step, each (n_t - 1, g).
+        u: (n_t, g) forcing on the grid.
+
+    Returns:
+        V and X, both (n_t, g).
+    """
+    decay, phi1, phi2, phi3 = phis
+    du = u[1:] - u[:-1]
+    # V_{k+1} = E_k V_k + G_k ;  X_{k+1} = X_k + P_k V_k + H_k  (exact for the step's ODE).
+    # Only V recurs; X is a sum once V is known.
+    gain_v = step_s * (phi1 * u[:-1] + phi2 * du)
+    velocity = np.empty_like(u)
+    velocity[0] = 0.0
+    for k in range(u.shape[0] - 1):
+        np.multiply(decay[k], velocity[k], out=velocity[k + 1])
+        velocity[k + 1] += gain_v[k]
+    increments = step_s * phi1 * velocity[:-1] + step_s**2 * (phi2 * u[:-1] + phi3 * du)
+    centre = np.empty_like(u)
+    centre[0] = 0.0
+    np.cumsum(increments, axis=0, out=centre[1:])
+    return velocity, centre
+
+
+@dataclass(frozen=True)
+class _Chunk:
+    """Speeds (g,) of one chunk; positions (g, n_t, n) and charges (g, n_t, n_a) if kept."""
+
+    speed: FloatArray
+    position: FloatArray
+    charge: FloatArray
+
+
+def _chunk(
+    model: ChainModel,
+    coeffs: ChargeCoefficients,
+    amplitude_v: FloatArray,
+    time_s: FloatArray,
+    step_s: float,
+    keep: bool,
+) -> _Chunk:
+    """Run one chunk of gaits; arrays are time-major (n_t, g), one per actuator or node."""
+    n_b, n = model.n_bodies, model.n_nodes
+    w = coeffs.omega_rad_s
+    t = time_s[:, None]
+    sin_wt, cos_wt = np.sin(w * t), np.cos(w * t)
+    decay = np.exp(-t / coeffs.tau_s)  # (n_t, n_a)
+
+    def charge(k: int) -> FloatArray:
+        return (sin_wt * coeffs.sin_c[:, k] + cos_wt * coeffs.cos_c[:, k]) + decay[
+            :, k : k + 1
+        ] * coeffs.exp_c[:, k]
+
+    def current(k: int) -> FloatArray:
+        return w * (cos_wt * coeffs.sin_c[:, k] - sin_wt * coeffs.cos_c[:, k]) - decay[
+            :, k : k + 1
+        ] * (coeffs.exp_c[:, k] / coeffs.tau_s[k])
+
+    # Leading order: extension rates of the bodies, e_i' = alpha_i q_i' / k_i.
+    gain = model.alpha_n_per_c / model.stiffness_n_per_m
+    ext_rate = [gain[i] * current(i) for i in range(n_b)]
+    shape = internal_displacement_matrix(model)  # d = shape @ e
+    d_rate = [sum(shape[j, i] * ext_rate[i] for i in range(n_b)) for j in range(n)]
+    friction: list[FloatArray | float] = [float(c) for c in model.node_friction_n_s_per_m]
+    open_frac, base = model.c_open_frac, model.node_friction_n_s_per_m
+    for leg, node in enumerate(model.leg_nodes):
+        k = n_b + leg
+        inv_scale = 1.0 / (model.grip_width_frac * model.grip_capacitance_f[leg])
+        inv_scale = inv_scale / amplitude_v[:, k]
+        switch = np.tanh(charge(k) * inv_scale)
+        friction[node] = (
+            base[node] * (open_frac + (1 - open_frac) * 0.5)
+            - base[node] * ((1 - open_frac) * 0.5) * switch
+        )
+    total_mass = float(model.node_mass_kg.sum())
+    a = sum(friction) / total_mass * np.ones_like(ext_rate[0])
+    h0 = sum(friction[j] * d_rate[j] for j in range(n))
+    u0 = -h0 / total_mass
+    phis = phi_functions(-0.5 * (a[1:] + a[:-1]) * step_s)
+    velocity, _ = _rigid_mode(phis, u0, step_s)
+    # First-order correction (next order in 1/k): the springs also carry the nodes' inertia,
+    # friction and damping, K d1 = -(m X'' + c X' + (B + C) d0'); on a chain, body i's spring
+    # carries the load summed over nodes 0..i, so e1_i = sum_{j <= i} load_j / k_i.
+    accel = -a * velocity + u0
+    damper = chain_laplacian(model.damping_n_s_per_m) @ shape  # (B d0')_j = damper[j] @ e0'
+    ext1_rate = []
+    ext1_end = np.zeros((n_b, a.shape[1]))
+    cumulative: FloatArray = np.zeros_like(a)
+    for j in range(n_b):
+        load_j = (
+            model.node_mass_kg[j] * accel
+            + friction[j] * (velocity + d_rate[j])
+            + sum(damper[j, i] * ext_rate[i] for i in range(n_b))
+        )
+        cumulative = cumulative + load_j
+        ext1 = cumulative / model.stiffness_n_per_m[j]
+        ext1_rate.append(np.gradient(ext1, step_s, axis=0))
+        ext1_end[j] = ext1[-1]
+    h1 = sum(friction[j] * sum(shape[j, i] * ext1_rate[i] for i in range(n_b)) for j in range(n))
+    velocity, centre = _rigid_mode(phis, u0 - h1 / total_mass, step_s)
+    ext_end = np.array([gain[i] * charge(i)[-1] for i in range(n_b)]) + ext1_end  # (n_b, g)
+    mean_internal_end = shape.mean(axis=0) @ ext_end
+    speed = (centre[-1] + mean_internal_end) / time_s[-1] * _M_S_TO_CM_MIN
+    if not keep:
+        return _Chunk(speed, np.empty((0,)), np.empty((0,)))
+    charges = np.stack([charge(k) for k in range(model.n_actuators)], axis=-1)  # (n_t, g, n_a)
+    ext1_all = np.stack(
+        [np.cumsum(np.asarray(r) * step_s, axis=0) for r in ext1_rate], axis=-1
+    )  # approximate e1(t) from its rate, exact enough for plotting
+    extension = charges[..., :n_b] * gain + ext1_all
+    position = centre[..., None] + extension @ shape.T  # (n_t, g, n)
+    return _Chunk(speed, position.transpose(1, 0, 2), charges.transpose(1, 0, 2))
+
+
+def simulate_fast(
+    model: ChainModel,
+    phases_deg: FloatArray,
+    amplitude_v: float | FloatArray = 3.0,
+    frequency_hz: float = 0.05,
+    duration_s: float = 60.0,
+    step_s: float = DEFAULT_STEP_S,
+    trajectories: bool = False,
+) -> FastResult:
+    """Run the reduced model for a batch of gaits from rest.
+
+    Args:
+        model: the chain.
+        phases_deg: (n_gaits, n_a) or (n_a,) drive phases (deg), bodies then legs.
+        amplitude_v: scalar, (n_a,) or (n_gaits, n_a) drive amplitudes (V), positive.
+        frequency_hz: drive frequency (Hz).
+        duration_s: run length (s); the grid step is adjusted down to divide it evenly.
+        step_s: largest time step (s).
+        trajectories: also return positions and charges on the grid (memory grows with
+            n_gaits x n_t).
+
+    Returns:
+        A :class:`FastResult`.
+    """
+    phases, amplitude = _normalise(model, phases_deg, amplitude_v)
+    n_steps = max(int(np.ceil(duration_s / step_s)), 1)
+    time_s = np.linspace(0.0, float(duration_s), n_steps + 1)
+    dt = float(duration_s) / n_steps
+    coeffs = charge_coefficients(
+        np.deg2rad(phases), amplitude, frequency_hz, model.resistance_ohm, model.capacitance_f
+    )
+    speeds, positions, charges = [], [], []
+    for start in range(0, phases.shape[0], GAIT_CHUNK):
+        part = slice(start, start + GAIT_CHUNK)
+        chunk_coeffs = ChargeCoefficients(
+            sin_c=coeffs.sin_c[part],
+            cos_c=coeffs.cos_c[part],
+            exp_c=coeffs.exp_c[part],
+            omega_rad_s=coeffs.omega_rad_s,
+            tau_s=coeffs.tau_s,
+        )
+        result = _chunk(model, chunk_coeffs, amplitude[part], time_s, dt, trajectories)
+        speeds.append(result.speed)
+        positions.append(result.position)
+        charges.append(result.charge)
+    if not trajectories:
+        return FastResult(np.concatenate(speeds), np.empty((0,)), np.empty((0,)), np.empty((0,)))
+    return FastResult(
+        np.concatenate(speeds), time_s, np.concatenate(positions), np.concatenate(charges)
+    )
