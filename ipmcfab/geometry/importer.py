@@ -150,9 +150,7 @@ def _fix_winding(mesh: trimesh.Trimesh) -> int:
 def _fix_inside_out(mesh: trimesh.Trimesh) -> int:
     """Invert each body whose signed volume is negative; return the number inverted."""
     n_bodies, labels = connected_components(_face_graph(mesh), directed=False)
-    tri = np.asarray(mesh.triangles)
-    signed = np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])) / 6
-    volume = np.bincount(labels, weights=signed, minlength=n_bodies)
+    volume = np.bincount(labels, weights=_signed_volumes(mesh), minlength=n_bodies)
     inverted = volume < 0
     if inverted.any():
         faces = np.asarray(mesh.faces).copy()
@@ -160,6 +158,12 @@ def _fix_inside_out(mesh: trimesh.Trimesh) -> int:
         faces[mask] = faces[mask][:, ::-1]
         mesh.faces = faces
     return int(inverted.sum())
+
+
+def _signed_volumes(mesh: trimesh.Trimesh) -> np.ndarray:
+    """(n_faces,) signed volume of the tetrahedron from the origin to each face (mm^3)."""
+    tri = np.asarray(mesh.triangles)
+    return np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])) / 6
 
 
 def _face_graph(mesh: trimesh.Trimesh) -> coo_matrix:
@@ -215,8 +219,9 @@ def repair_mesh(
         log.append(
             f"turned {inverted} inside-out bod{'y' if inverted == 1 else 'ies'} right way out"
         )
-    if not mesh.volume > 0:
-        raise MeshError(f"{source}: mesh encloses no volume ({mesh.volume:.3g} mm^3)")
+    volume = _signed_volumes(mesh).sum()
+    if not volume > 1e-12 * max(float(mesh.scale), 1e-12) ** 3:
+        raise MeshError(f"{source}: mesh encloses no volume ({volume:.3g} mm^3)")
     return mesh, origin, log
 
 

@@ -2,19 +2,16 @@
 
 The thickness at a face is the distance to the first other face the inward ray meets. For a
 uniform wall between a curve and its offset this is the wall itself (to second order in the
-facet angle), whatever the spec said. Candidate triangles come from k-d trees over triangle
-centroids, one per size class (so that a few large triangles do not widen every search), and
-the search radius grows until every ray has hit something; the hit test is a vectorised
+facet angle), whatever the spec said. Candidate triangles come from a uniform grid of cells
+(each triangle listed in the cells its grown bounding box touches), walked along all rays at
+once in short stretches until every ray has hit something; the hit test is a vectorised
 Moller-Trumbore. No ray-tracing library is needed.
 """
 
 from __future__ import annotations
 
-import itertools
-
 import numpy as np
 import trimesh
-from scipy.spatial import cKDTree
 
 __all__ = ["face_thickness_mm", "ray_hits"]
 
@@ -62,44 +59,85 @@ def face_thickness_mm(mesh: trimesh.Trimesh, faces: np.ndarray | None = None) ->
     if faces is None:
         faces = np.arange(len(triangles))
     faces = np.asarray(faces, dtype=np.int64)
-    origins = triangles[faces].mean(axis=1)
-    directions = -np.asarray(mesh.face_normals, dtype=float)[faces]
     result = np.full(len(faces), np.inf)
     if not len(faces):
         return result
-    centroids = triangles.mean(axis=1)
-    radius = np.linalg.norm(triangles - centroids[:, None, :], axis=2).max(axis=1)
-    classes = _size_classes(radius)
-    trees = [(cKDTree(centroids[idx]), idx, float(radius[idx].max())) for idx in classes]
-    extent = float(np.linalg.norm(mesh.extents))
-    min_hit = 1e-7 * max(extent, 1e-9)
-    reach = max(4 * float(np.median(radius)), 1e-6)
+    origins = triangles[faces].mean(axis=1)
+    directions = -np.asarray(mesh.face_normals, dtype=float)[faces]
+    grid = _Grid(triangles)
+    min_hit = 1e-7 * grid.extent
+    steps_per_round = 8
+    start = 0.0
     active = np.arange(len(faces))
-    while active.size:
+    while active.size and start <= grid.extent:
+        stop = start + steps_per_round * grid.step
+        ray, tri = grid.candidates(origins[active], directions[active], start, stop)
         best = np.full(active.size, np.inf)
-        for tree, idx, r_max in trees:
-            centres = origins[active] + directions[active] * (reach / 2)
-            lists = tree.query_ball_point(centres, reach / 2 + r_max)
-            counts = np.fromiter((len(c) for c in lists), dtype=np.int64, count=len(lists))
-            if not counts.sum():
-                continue
-            ray = np.repeat(np.arange(active.size), counts)
-            local = np.fromiter(itertools.chain.from_iterable(lists), dtype=np.int64)
-            tri = idx[local]
+        if ray.size:
             dist = ray_hits(origins[active], directions[active], triangles, ray, tri)
             dist[(tri == faces[active][ray]) | (dist <= min_hit)] = np.inf
             np.minimum.at(best, ray, dist)
-        done = best <= reach
+        done = best <= stop
         result[active[done]] = best[done]
         active = active[~done]
-        if reach > 2 * extent:
-            break
-        reach *= 4
+        start = stop
     return result
 
 
-def _size_classes(radius: np.ndarray) -> list[np.ndarray]:
-    """Split triangle indices into groups whose bounding radii are within a factor 4."""
-    smallest = max(float(radius.min()), 1e-12)
-    level = np.floor(np.log(np.maximum(radius, smallest) / smallest) / np.log(4.0)).astype(int)
-    return [np.flatnonzero(level == k) for k in np.unique(level)]
+class _Grid:
+    """Triangles binned in cubic cells by their bounding boxes grown by half a cell.
+
+    A point sampled every quarter cell along a ray is then within half a cell, on each axis,
+    of any point where the ray crosses a triangle, so that triangle is listed in the cell of a
+    sample: the candidates found for a stretch of ray include every triangle it crosses.
+    """
+
+    def __init__(self, triangles: np.ndarray) -> None:
+        lower, upper = triangles.min(axis=(0, 1)), triangles.max(axis=(0, 1))
+        self.extent = float(np.linalg.norm(upper - lower)) or 1.0
+        edges = np.linalg.norm(triangles - np.roll(triangles, 1, axis=1), axis=2)
+        area = 0.5 * np.linalg.norm(
+            np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0]), axis=1
+        )
+        narrow = 2 * area / np.maximum(edges.max(axis=1), 1e-300)
+        # Cells about twice a typical facet's narrow side, but never more than ~200^3 of them.
+        self.step = max(2 * float(np.median(narrow)), self.extent / 200, 1e-9)
+        self.origin = lower - self.step
+        self.shape = np.floor((upper - self.origin) / self.step).astype(np.int64) + 2
+        lo = self._cell(triangles.min(axis=1) - self.step / 2)
+        hi = self._cell(triangles.max(axis=1) + self.step / 2)
+        span = hi - lo + 1
+        counts = span.prod(axis=1)
+        owner = np.repeat(np.arange(len(triangles)), counts)
+        local = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+        sy, sz = span[owner, 1], span[owner, 2]
+        cell = lo[owner] + np.stack([local // (sy * sz), (local // sz) % sy, local % sz], axis=1)
+        keys = self._key(cell)
+        order = np.argsort(keys, kind="stable")
+        self.keys, self.owner = keys[order], owner[order]
+
+    def _cell(self, points: np.ndarray) -> np.ndarray:
+        cell = np.floor((points - self.origin) / self.step).astype(np.int64)
+        return np.clip(cell, 0, self.shape - 1)
+
+    def _key(self, cell: np.ndarray) -> np.ndarray:
+        return (cell[:, 0] * self.shape[1] + cell[:, 1]) * self.shape[2] + cell[:, 2]
+
+    def candidates(
+        self, origins: np.ndarray, directions: np.ndarray, start: float, stop: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(ray, triangle) index pairs for the stretch [start, stop] of every ray."""
+        s = np.arange(start, stop + self.step / 4, self.step / 4)
+        points = origins[:, None, :] + directions[:, None, :] * s[None, :, None]
+        ray = np.repeat(np.arange(len(origins)), len(s))
+        keys = self._key(self._cell(points.reshape(-1, 3)))
+        pairs = np.unique(ray * (self.keys.max(initial=0) + 1) + keys)
+        ray, keys = pairs // (self.keys.max(initial=0) + 1), pairs % (self.keys.max(initial=0) + 1)
+        first = np.searchsorted(self.keys, keys, side="left")
+        last = np.searchsorted(self.keys, keys, side="right")
+        counts = last - first
+        ray = np.repeat(ray, counts)
+        slot = np.repeat(first - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())
+        tri = self.owner[slot]
+        unique = np.unique(ray * len(self.owner) + tri)
+        return unique // len(self.owner), unique % len(self.owner)

@@ -1,0 +1,103 @@
+"""Robots: modules along the tube, protrusions seated in pockets, specs that must agree."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import manifold3d
+import numpy as np
+import pytest
+
+from ipmcfab.errors import SpecError
+from ipmcfab.geometry import Assembly, assembly_file, load_input
+from ipmcfab.geometry.threemf import read_threemf
+
+
+def placed(assembly: Assembly, index: int) -> manifold3d.Manifold:
+    letter, key, matrix = assembly.modules[index]
+    mesh = assembly.parts[key].mesh.copy()
+    mesh.apply_transform(matrix)
+    return manifold3d.Manifold(
+        manifold3d.Mesh64(
+            vert_properties=np.ascontiguousarray(mesh.vertices, dtype=np.float64),
+            tri_verts=np.ascontiguousarray(mesh.faces, dtype=np.uint64),
+        )
+    )
+
+
+@pytest.mark.parametrize(
+    ("preset", "chain"), [("crawler-lbbl", "LBBL"), ("crawler-lblbl", "LBLBL")]
+)
+def test_preset_robots(preset: str, chain: str) -> None:
+    robot = load_input(preset)
+    assert isinstance(robot, Assembly)
+    assert "".join(letter for letter, _, _ in robot.modules) == chain
+    assert set(robot.parts) == {"body", "leg"}
+    x = [m[2][0, 3] for m in robot.modules]
+    bodies = [x[i] for i, c in enumerate(chain) if c == "B"]
+    assert np.all(np.diff(bodies) > 0)  # bodies rear to front along the tube axis
+
+
+def test_each_protrusion_is_pressed_into_a_pocket() -> None:
+    # The overlap of a leg and the body it plugs into is exactly the interference shell:
+    # ((w + i)(d + i) - w d) * pocket height.
+    robot = load_input("crawler-lbbl")
+    assert isinstance(robot, Assembly)
+    leg_spec = robot.parts["leg"].spec
+    i, w, d, h = (
+        leg_spec.interference_mm,
+        leg_spec.pocket_width_mm,
+        leg_spec.pocket_depth_mm,
+        leg_spec.pocket_height_mm,
+    )
+    expected = ((w + i) * (d + i) - w * d) * h
+    for leg, body in ((0, 1), (3, 2)):
+        overlap = (placed(robot, leg) ^ placed(robot, body)).volume()
+        assert overlap == pytest.approx(expected, rel=1e-6)
+    # the legs sit around the tube: nothing of them within the bore
+    tube_r = robot.info["tube_diameter_mm"] / 2
+    leg_mesh = robot.parts["leg"].mesh.copy()
+    leg_mesh.apply_transform(robot.modules[0][2])
+    assert np.linalg.norm(leg_mesh.vertices[:, 1:], axis=1).min() >= tube_r
+    # neighbouring bodies do not overlap
+    assert (placed(robot, 1) ^ placed(robot, 2)).volume() == pytest.approx(0.0, abs=1e-9)
+
+
+def test_overrides_reach_into_parts_and_chain(tmp_path: Path) -> None:
+    robot = load_input("crawler-lbbl", ["chain=LBLBL", "body.wall_mm=0.6", "leg.height_mm=8"])
+    assert isinstance(robot, Assembly)
+    assert robot.spec.chain == "LBLBL"
+    assert robot.parts["body"].info["wall_mm"] == 0.6
+    assert robot.parts["leg"].info["height_mm"] == 8
+
+
+def test_mismatched_pocket_names_the_number_to_change(tmp_path: Path) -> None:
+    (tmp_path / "leg.toml").write_text('kind = "gripper"\nname = "leg"\npocket_width_mm = 2.5\n')
+    robot = tmp_path / "robot.toml"
+    robot.write_text('kind = "robot"\nname = "r"\nchain = "LBL"\nleg = "leg.toml"\n')
+    with pytest.raises(SpecError, match=r"set pocket_width_mm = 3 in the leg spec"):
+        load_input(robot)
+
+
+def test_robot_part_of_wrong_kind(tmp_path: Path) -> None:
+    robot = tmp_path / "robot.toml"
+    robot.write_text('kind = "robot"\nname = "r"\nchain = "LB"\nleg = "linear-actuator"\n')
+    with pytest.raises(SpecError, match="not a gripper"):
+        load_input(robot)
+
+
+def test_threemf_has_one_object_per_module(tmp_path: Path) -> None:
+    robot = load_input("crawler-lblbl")
+    assert isinstance(robot, Assembly)
+    data = assembly_file(robot.name, robot.parts, robot.modules)
+    path = tmp_path / "robot.3mf"
+    path.write_bytes(data["crawler-lblbl.3mf"])
+    items = read_threemf(path)
+    assert len(items) == 5
+    volumes = [mesh.volume for _, mesh in items]
+    body, leg = robot.parts["body"].volume_mm3, robot.parts["leg"].volume_mm3
+    assert volumes == pytest.approx([leg, body, leg, body, leg])
+    for (_, mesh), (_, key, matrix) in zip(items, robot.modules, strict=True):
+        expected = robot.parts[key].mesh.copy()
+        expected.apply_transform(matrix)
+        assert mesh.bounds == pytest.approx(expected.bounds, abs=1e-6)
