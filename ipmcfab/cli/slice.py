@@ -1,3 +1,99 @@
-"""`ipmcfab` commands: slice."""
+"""`ipmcfab slice` and `ipmcfab gcode-info`: G-code for a part, and what a G-code file does."""
 
 from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from ipmcfab.cli.app import app, print_json, progress_bar
+from ipmcfab.errors import SliceError
+from ipmcfab.io import atomic_directory, atomic_write_bytes, atomic_write_text
+from ipmcfab.slicer import GcodeInfo, analyze_gcode, preview_png, slice_input
+
+__all__ = ["slice_command", "gcode_info"]
+
+
+def _info_lines(info: GcodeInfo) -> list[str]:
+    lo, hi = info.bbox_min_mm, info.bbox_max_mm
+    mass = "-" if info.filament_g is None else f"{info.filament_g:.3f} g"
+    hours, rest = divmod(int(round(info.estimated_time_s)), 3600)
+    return [
+        f"  layers              {info.layers}",
+        f"  filament            {info.filament_mm:.1f} mm, {info.filament_mm3:.1f} mm^3, {mass}",
+        f"  estimated time      {hours} h {rest // 60:02d} min (moves at their feed, no acceleration)",
+        f"  bbox                x {lo[0]:.2f}..{hi[0]:.2f}  y {lo[1]:.2f}..{hi[1]:.2f}  "
+        f"z {lo[2]:.2f}..{hi[2]:.2f} mm",
+        f"  max temperatures    nozzle {info.max_nozzle_temp_c:g} C, bed {info.max_bed_temp_c:g} C",
+        f"  max flow            {info.max_volumetric_flow_mm3_s:.3f} mm^3/s "
+        f"(filament feed {info.max_filament_feed_mm_s:.3f} mm/s)",
+        f"  retractions         {info.retractions}",
+    ]
+
+
+@app.command("slice")
+def slice_command(
+    source: str = typer.Argument(..., help="Shape/robot spec (.toml), preset name, or mesh file."),
+    out: Path = typer.Option(
+        None, "-o", "--out", help="G-code file (a folder for a robot); default <input>.gcode."
+    ),
+    material: str = typer.Option("xr-resin", "--material", help="Material name or .toml path."),
+    printer: str = typer.Option("ipmc-printer", "--printer", help="Printer name or .toml path."),
+    layer_height_mm: float = typer.Option(0.1, "--layer-height-mm", help="Layer height (mm)."),
+    set_: list[str] = typer.Option(
+        [],
+        "--set",
+        help="key=value: a slicer setting (perimeters=3), material.<field>, printer.<field>, "
+        "or a field of the input spec.",
+    ),
+    preview: Path = typer.Option(None, "--preview", help="Also write a PNG of the toolpaths."),
+    quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
+) -> None:
+    """Slice a part (or each distinct part of a robot) into G-code for the printer."""
+    with progress_bar("slicing", enabled=not quiet) as progress:
+        job = slice_input(source, material, printer, layer_height_mm, tuple(set_), progress)
+    stem = Path(str(source)).stem
+    files: list[tuple[Path, str]] = []
+    if job.is_robot:
+        folder = out or Path(f"{stem}-gcode")
+        with atomic_directory(folder) as tmp:
+            for r in job.results:
+                atomic_write_text(tmp / f"{r.name}.gcode", r.gcode)
+        files = [(folder / f"{r.name}.gcode", r.gcode) for r in job.results]
+    else:
+        target = out or Path(f"{stem}.gcode")
+        if target.is_dir():
+            raise SliceError(f"-o {target} is a folder: give a file name ending in .gcode")
+        atomic_write_text(target, job.results[0].gcode)
+        files = [(target, job.results[0].gcode)]
+    if preview is not None:
+        for r in job.results:
+            png = preview if not job.is_robot else preview.with_name(f"{preview.stem}-{r.name}.png")
+            atomic_write_bytes(png, preview_png(r.layers, f"{r.name}: {job.material.name} on {job.printer.name}"))
+            typer.echo(f"wrote {png}")
+    for (path, text), r in zip(files, job.results, strict=True):
+        info = analyze_gcode(text)
+        typer.echo(f"wrote {path}  ({r.name}, {job.material.name} on {job.printer.name})")
+        for line in _info_lines(info):
+            typer.echo(line)
+
+
+@app.command("gcode-info")
+def gcode_info(
+    path: Path = typer.Argument(..., help="A G-code file (from ipmcfab or any slicer)."),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+) -> None:
+    """Layers, filament, time, bounding box, temperatures, flow and retractions of a G-code file."""
+    if not path.is_file():
+        raise SliceError(f"{path}: no such file")
+    try:
+        text = path.read_text(encoding="utf-8", errors="strict")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SliceError(f"{path}: cannot read as text G-code: {exc}") from exc
+    info = analyze_gcode(text)
+    if as_json:
+        print_json({"file": str(path), **info.as_dict()})
+        return
+    typer.echo(f"{path}")
+    for line in _info_lines(info):
+        typer.echo(line)

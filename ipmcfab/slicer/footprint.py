@@ -59,17 +59,29 @@ def deposits(moves: Moves, filament_diameter_mm: float) -> list[LayerDeposit]:
     area = moves.de[sel] * filament_area_mm2(filament_diameter_mm) / length[sel]
     idx = np.searchsorted(tops, z)
     width = width_from_area_mm(area, heights[idx])
-    segs = np.stack(
-        [np.column_stack([moves.x0[sel], moves.y0[sel]]), np.column_stack([moves.x1[sel], moves.y1[sel]])],
-        axis=1,
+    x0, y0, x1, y1 = moves.x0[sel], moves.y0[sel], moves.x1[sel], moves.y1[sel]
+    # Runs of consecutive, joined segments of one width (within 1 %) in one layer are
+    # buffered as one polyline: the same area as buffering each segment (round joins and
+    # caps), far fewer polygons to union.
+    joined = (x1[:-1] == x0[1:]) & (y1[:-1] == y0[1:]) & (idx[:-1] == idx[1:])
+    same = np.abs(width[1:] - width[:-1]) <= 0.01 * width[:-1]
+    run = np.concatenate([[0], np.cumsum(~(joined & same))]) if len(x0) else np.empty(0, int)
+    n_runs = int(run[-1]) + 1 if len(run) else 0
+    first = np.searchsorted(run, np.arange(n_runs))
+    point_xy = np.column_stack([np.concatenate([x0[first], x1]), np.concatenate([y0[first], y1])])
+    point_run = np.concatenate([np.arange(n_runs), run])
+    point_pos = np.concatenate([first - 0.5, np.arange(len(run))])
+    order = np.lexsort((point_pos, point_run))
+    lines = shapely.linestrings(point_xy[order], indices=point_run[order])
+    seg_len = length[sel]
+    run_width = np.bincount(run, weights=width * seg_len, minlength=n_runs) / np.bincount(
+        run, weights=seg_len, minlength=n_runs
     )
-    lines = shapely.linestrings(segs)
-    # Runs of consecutive segments of one width are buffered as one polyline: same area as
-    # buffering each segment (round joins and caps), far fewer polygons to union.
+    run_layer = idx[first]
     out = []
     for k, (top, h) in enumerate(zip(tops, heights, strict=True)):
-        mine = np.nonzero(idx == k)[0]
-        buffers = shapely.buffer(lines[mine], width[mine] / 2, quad_segs=4)
+        mine = np.nonzero(run_layer == k)[0]
+        buffers = shapely.buffer(lines[mine], run_width[mine] / 2, quad_segs=4)
         out.append(LayerDeposit(float(top), float(h), shapely.union_all(buffers)))
     return out
 

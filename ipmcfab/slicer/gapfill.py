@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 import shapely
-from scipy.spatial import Voronoi
+from scipy.spatial import Voronoi, cKDTree
 from shapely.geometry.base import BaseGeometry
 
 from ipmcfab.slicer.paths import ExtrusionPath
@@ -60,21 +60,48 @@ def gap_fill_paths(
     edges = edges[shapely.contains_properly(gap, edges)]
     if len(edges) == 0:
         return []
-    shapely.prepare(boundary)
+    # Distance to the boundary is taken to the nearest boundary sample (a k-d tree): it
+    # overestimates by at most sample^2 / (8 r), 0.003 mm at 0.1 mm samples and r = 0.4 mm.
+    tree = cKDTree(samples)
     ends = shapely.get_coordinates(edges).reshape(-1, 2, 2)
-    radius = shapely.distance(boundary, shapely.points(ends.reshape(-1, 2))).reshape(-1, 2)
+    radius = tree.query(ends.reshape(-1, 2))[0].reshape(-1, 2)
     keep = (radius >= min_width_mm / 2).all(axis=1)
     if not keep.any():
         return []
-    merged = shapely.line_merge(shapely.multilinestrings(edges[keep]))
-    lines = shapely.get_parts(shapely.simplify(merged, sample_mm / 8))
+    lines = _pruned(shapely.get_parts(shapely.line_merge(shapely.multilinestrings(edges[keep]))), tree)
+    lines = shapely.get_parts(shapely.simplify(shapely.multilinestrings(lines), sample_mm / 8))
     paths = []
     for line in lines:
         pts = shapely.get_coordinates(line)
         if len(pts) < 2:
             continue
-        r = shapely.distance(boundary, shapely.points(pts))
-        widths = np.clip(r[:-1] + r[1:], min_width_mm, max_width_mm)
+        r = tree.query(pts)[0]
+        # The narrower end sets a segment's width, so no bead pokes out of a tapering gap.
+        widths = np.clip(2 * np.minimum(r[:-1], r[1:]), min_width_mm, max_width_mm)
         closed = bool(np.allclose(pts[0], pts[-1]))
         paths.append(ExtrusionPath(pts, widths, "gap_fill", closed=closed))
     return paths
+
+
+def _pruned(lines: np.ndarray, tree: cKDTree, rounds: int = 2) -> np.ndarray:
+    """Drop spurs: branches from a junction to a free end no longer than twice the radius there.
+
+    A medial axis sends a spur into every convex corner; the bead of the main branch already
+    covers most of it, and printing both would lay melt twice where they meet.
+    """
+    for _ in range(rounds):
+        if len(lines) < 2:
+            return lines
+        ends = np.round(np.stack([shapely.get_coordinates(shapely.get_point(lines, i)) for i in (0, -1)], axis=1), 6)
+        flat = ends.reshape(-1, 2)
+        _, inverse, counts = np.unique(flat, axis=0, return_inverse=True, return_counts=True)
+        degree = counts[inverse.reshape(-1)].reshape(-1, 2)
+        length = shapely.length(lines)
+        radius = tree.query(flat)[0].reshape(-1, 2)
+        spur_at_end = (degree[:, 1] == 1) & (degree[:, 0] >= 3) & (length <= 2 * radius[:, 0])
+        spur_at_start = (degree[:, 0] == 1) & (degree[:, 1] >= 3) & (length <= 2 * radius[:, 1])
+        spur = spur_at_end | spur_at_start
+        if not spur.any():
+            return lines
+        lines = shapely.get_parts(shapely.line_merge(shapely.multilinestrings(lines[~spur])))
+    return lines

@@ -21,11 +21,6 @@ from ipmcfab.progress import ProgressCallback, report
 
 __all__ = ["Layers", "layer_tops_mm", "slice_layers", "contours_to_geometry"]
 
-#: Vertex tolerance for the sections (mm). assumption: 1/45 of a 0.45 mm bead; removes
-#: facet noise without moving an outline by a visible amount.
-SIMPLIFY_MM = 0.005
-
-
 @dataclass(frozen=True)
 class Layers:
     """The sections of a part.
@@ -76,12 +71,19 @@ def contours_to_geometry(contours: list[NDArray[np.float64]]) -> BaseGeometry:
     rings = [c for c in contours if len(c) >= 3]
     if not rings:
         return shapely.Polygon()
-    polys = shapely.polygons([np.asarray(r, dtype=float) for r in rings])
-    polys = shapely.make_valid(polys)
+    polys = shapely.make_valid(np.array([shapely.Polygon(r) for r in rings], dtype=object))
+    if len(polys) == 1:
+        return polys[0]
+    # Outlines are counter-clockwise and holes clockwise: the solid is the union of the
+    # outlines minus the union of the holes, unless an island sits inside a hole; even-odd
+    # (XOR) nesting is right in every case.
+    ccw = np.array([shapely.LinearRing(r).is_ccw for r in rings])
+    if ccw.sum() == 1 and ccw[0]:
+        return shapely.difference(polys[0], shapely.union_all(polys[1:]))
     out = polys[0]
     for p in polys[1:]:
         out = shapely.symmetric_difference(out, p)
-    return shapely.simplify(out, SIMPLIFY_MM)
+    return out
 
 
 def _to_manifold(mesh: trimesh.Trimesh) -> manifold3d.Manifold:

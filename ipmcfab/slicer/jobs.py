@@ -1,0 +1,91 @@
+"""Slice what a user names: a shape/robot spec, a preset, or a mesh file (``ipmcfab slice``).
+
+``--set key=value`` overrides are routed by their key: ``material.<field>`` to the material
+file (``material.printing.nozzle_temp_c=310``), ``printer.<field>`` to the printer file, a
+:class:`~ipmcfab.slicer.settings.SliceSettings` field (``perimeters=3``) to the slicer, and
+anything else to the input spec (``wall_mm=1.0``; on a robot ``body.wall_mm=1.0``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from ipmcfab.geometry import Assembly, Part, load_input
+from ipmcfab.progress import ProgressCallback
+from ipmcfab.slicer.pipeline import SliceResult, slice_part
+from ipmcfab.slicer.settings import SliceSettings, settings_from_overrides
+from ipmcfab.specs.materials import Material, load_material
+from ipmcfab.specs.printer import Printer, load_printer
+
+__all__ = ["SliceJob", "RoutedOverrides", "route_overrides", "slice_input"]
+
+
+@dataclass(frozen=True)
+class RoutedOverrides:
+    """``--set`` items split by where they go (each a tuple of ``key=value`` strings)."""
+
+    material: tuple[str, ...]
+    printer: tuple[str, ...]
+    settings: tuple[str, ...]
+    spec: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class SliceJob:
+    """Everything one ``ipmcfab slice`` run produced: one result per distinct part."""
+
+    source: str
+    is_robot: bool
+    results: tuple[SliceResult, ...]
+    material: Material
+    printer: Printer
+    settings: SliceSettings
+
+
+def route_overrides(items: tuple[str, ...]) -> RoutedOverrides:
+    """Split ``key=value`` items by key (see the module docstring)."""
+    material, printer, settings, spec = [], [], [], []
+    fields = set(SliceSettings.model_fields)
+    for item in items:
+        key = item.partition("=")[0].strip()
+        head, _, rest = item.partition(".")
+        if head == "material" and "=" in rest:
+            material.append(rest)
+        elif head == "printer" and "=" in rest:
+            printer.append(rest)
+        elif key in fields:
+            settings.append(item)
+        else:
+            spec.append(item)
+    return RoutedOverrides(tuple(material), tuple(printer), tuple(settings), tuple(spec))
+
+
+def slice_input(
+    source: str | Path,
+    material: str = "xr-resin",
+    printer: str = "ipmc-printer",
+    layer_height_mm: float | None = None,
+    overrides: tuple[str, ...] = (),
+    progress: ProgressCallback | None = None,
+) -> SliceJob:
+    """Load ``source`` and slice it; a robot gives one result per distinct part.
+
+    Raises the loaders' :class:`SpecError`/:class:`MeshError` and the slicer's errors;
+    nothing is written.
+    """
+    routed = route_overrides(tuple(overrides))
+    mat = load_material(material, routed.material)
+    prn = load_printer(printer, routed.printer)
+    settings = settings_from_overrides(routed.settings, layer_height_mm=layer_height_mm)
+    loaded = load_input(source, routed.spec)
+    parts: list[Part] = list(loaded.parts.values()) if isinstance(loaded, Assembly) else [loaded]
+    results = tuple(slice_part(part, mat, prn, settings, progress) for part in parts)
+    return SliceJob(
+        source=str(source),
+        is_robot=isinstance(loaded, Assembly),
+        results=results,
+        material=mat,
+        printer=prn,
+        settings=settings,
+    )

@@ -1,0 +1,72 @@
+"""A picture of the toolpaths that a person can check at a glance (``slice --preview``).
+
+A few layers side by side (first, two in between, last): outer loops, inner loops, gap fill and
+infill in different colours, travel dashed, lifted travel dotted.
+"""
+
+from __future__ import annotations
+
+import io
+from collections.abc import Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
+
+from ipmcfab.slicer.paths import LayerPaths  # noqa: E402
+
+__all__ = ["preview_png", "preview_layers", "ROLE_COLOURS"]
+
+ROLE_COLOURS = {
+    "external_perimeter": "#1f4e9c",
+    "perimeter": "#5b9bd5",
+    "gap_fill": "#2ca02c",
+    "solid_infill": "#e07b00",
+    "infill": "#f2b35e",
+}
+
+
+def preview_layers(count: int, n_layers: int) -> list[int]:
+    """Indices of ``count`` layers spread from first to last of ``n_layers``."""
+    if n_layers <= 0:
+        return []
+    return sorted({int(round(v)) for v in np.linspace(0, n_layers - 1, min(count, n_layers))})
+
+
+def preview_png(layers: Sequence[LayerPaths], title: str, count: int = 4) -> bytes:
+    """Render ``count`` layers of ``layers`` as one PNG; returns the file's bytes."""
+    chosen = preview_layers(count, len(layers))
+    fig, axes = plt.subplots(1, max(1, len(chosen)), figsize=(4.2 * max(1, len(chosen)), 4.6))
+    axes = np.atleast_1d(axes)
+    for ax, index in zip(axes, chosen, strict=False):
+        layer = layers[index]
+        for role, colour in ROLE_COLOURS.items():
+            segs = [
+                np.stack([p.points[:-1], p.points[1:]], axis=1) for p in layer.paths if p.role == role
+            ]
+            if segs:
+                widths = np.concatenate([p.widths for p in layer.paths if p.role == role])
+                ax.add_collection(
+                    LineCollection(np.concatenate(segs), colors=colour, linewidths=0.4 + widths, label=role)
+                )
+        for route, hop in zip(layer.travels, layer.hops, strict=True):
+            if len(route) > 1:
+                ax.plot(route[:, 0], route[:, 1], ls=":" if hop else "--", lw=0.5, color="0.45")
+        ax.autoscale()
+        ax.set_aspect("equal")
+        ax.set_title(f"layer {index + 1}/{len(layers)}, z = {layer.top_z_mm:.2f} mm", fontsize=9)
+        ax.set_xlabel("x (mm)")
+        ax.set_ylabel("y (mm)")
+    handles = [plt.Line2D([], [], color=c, lw=2, label=r.replace("_", " ")) for r, c in ROLE_COLOURS.items()]
+    handles.append(plt.Line2D([], [], color="0.45", lw=1, ls="--", label="travel"))
+    handles.append(plt.Line2D([], [], color="0.45", lw=1, ls=":", label="lifted travel"))
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8, frameon=False)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout(rect=(0, 0.07, 1, 0.95))
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=110)
+    plt.close(fig)
+    return buffer.getvalue()
