@@ -73,11 +73,11 @@ def estimate_input(
         # The geometry's loader takes body.<field>= / leg.<field>= overrides into the parts.
         assembly = load_robot(path, overrides)
         robot = assembly.spec
-        parts = (
+        built = (
             assembly.parts["body"],
             assembly.parts.get("leg") or _load_part(resolve_part_ref(robot.leg, path), ()),
         )
-        est = estimate_robot(robot, path, material, parts)
+        est = estimate_robot(robot, path, material, built)
         rows = parameter_table(robot, path, material, est)
         return EstimateReport(str(name_or_path), "robot", (est.body, est.leg), rows)
     part = _load_part(name_or_path, overrides)
@@ -91,8 +91,8 @@ def estimate_input(
     rows = rows_from_part(estimate, leg_estimate)
     if leg_estimate is not None:
         rows += rows_from_part(leg_estimate)
-    parts = (estimate,) if leg_estimate is None else (estimate, leg_estimate)
-    return EstimateReport(str(name_or_path), "part", parts, rows)
+    estimates = (estimate,) if leg_estimate is None else (estimate, leg_estimate)
+    return EstimateReport(str(name_or_path), "part", estimates, rows)
 
 
 def _spec_path(name_or_path: str) -> Path | None:
