@@ -52,6 +52,9 @@ def shape(
         [], "--set", help="Override a spec field: key=value (robots: body.key=value)."
     ),
     printer: str = typer.Option("ipmc-printer", "--printer", help="Printer to check against."),
+    regions: str = typer.Option(
+        None, "--regions", help="For a mesh: JSON of region name -> face indices."
+    ),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as one JSON object."),
     list_: bool = typer.Option(False, "--list", help="List the presets in shapes/ and exit."),
 ) -> None:
@@ -67,7 +70,7 @@ def shape(
     if spec is None:
         fail("shape: give a SPEC (a .toml file, a preset name or a mesh), or --list")
     with progress_bar("shape", enabled=not as_json) as progress:
-        summary = shape_job(spec, out, set_, printer, progress)
+        summary = shape_job(spec, out, set_, printer, progress, regions)
     if as_json:
         print_json(summary)
         return

@@ -153,6 +153,7 @@ def actuator_info(
         "b_mm": b,
         "wall_mm": w,
         "height_mm": h,
+        "centre_xy_mm": [0.0, 0.0],
         "min_radius_of_curvature_mm": b * b / a,
         "split_angles_deg": list(spec.split_angles_deg),
         "electrode_gap_mm": spec.electrode_gap_mm,

@@ -142,6 +142,7 @@ def gripper_info(spec: GripperSpec) -> dict[str, Any]:
     outer_angle = math.pi - ang["cut"] - ang["tab_outer"]
     inner_angle = math.pi - ang["cut"] - ang["gap_inner"]
     return {
+        "centre_xy_mm": [0.0, 0.0],
         "tube_diameter_mm": spec.tube_diameter_mm,
         "clearance_mm": spec.clearance_mm,
         "inner_radius_mm": r_in,

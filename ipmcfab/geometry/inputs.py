@@ -8,7 +8,8 @@ strings; on a robot, ``body.<field>=...`` and ``leg.<field>=...`` reach into its
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+import json
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 
 from ipmcfab.errors import SpecError
@@ -22,7 +23,7 @@ from ipmcfab.specs.base import apply_overrides, load_toml, parse_spec
 from ipmcfab.specs.robot import RobotSpec
 from ipmcfab.specs.shapes import GripperSpec, LinearActuatorSpec, ShapeSpec, parse_shape
 
-__all__ = ["build_part", "load_shape_spec", "load_robot", "load_input"]
+__all__ = ["build_part", "load_shape_spec", "load_robot", "load_input", "load_face_groups"]
 
 
 def build_part(spec: ShapeSpec) -> Part:
@@ -71,9 +72,14 @@ def load_robot(path: str | Path, overrides: Iterable[str] = ()) -> Assembly:
     return assemble_robot(spec, build_part(body_spec), build_part(leg_spec), str(path))
 
 
-def load_input(path_or_name: str | Path, overrides: Iterable[str] = ()) -> Part | Assembly:
+def load_input(
+    path_or_name: str | Path,
+    overrides: Iterable[str] = (),
+    face_groups: Mapping[str, Sequence[int]] | None = None,
+) -> Part | Assembly:
     """Build what ``path_or_name`` names: a shape, a robot, or an imported mesh.
 
+    face_groups : electrode regions of an imported mesh (see :func:`import_mesh`).
     Returns a :class:`Part` for a shape spec or mesh file, an :class:`Assembly` for a robot.
     """
     overrides = tuple(overrides)
@@ -81,9 +87,27 @@ def load_input(path_or_name: str | Path, overrides: Iterable[str] = ()) -> Part 
     if candidate.suffix.lower() in MESH_SUFFIXES:
         if overrides:
             raise SpecError(f"{candidate}: --set applies to spec files, not to mesh files")
-        return import_mesh(candidate)
+        return import_mesh(candidate, face_groups)
+    if face_groups is not None:
+        raise SpecError(f"{candidate}: face groups apply to mesh files, not to specs")
     path = find_preset(path_or_name)
     data = load_toml(path)
     if data.get("kind") == "robot":
         return load_robot(path, overrides)
     return build_part(parse_shape(apply_overrides(data, overrides), path))
+
+
+def load_face_groups(path: str | Path) -> dict[str, list[int]]:
+    """Read a face-groups JSON file: an object mapping region name -> list of face indices."""
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise SpecError(f"{path}: cannot read face groups: {exc}") from exc
+    if not isinstance(data, dict) or not all(
+        isinstance(v, list) and all(isinstance(i, int) for i in v) for v in data.values()
+    ):
+        raise SpecError(
+            f"{path}: face groups must be a JSON object of region name -> list of face indices"
+        )
+    return {str(k): list(v) for k, v in data.items()}

@@ -14,7 +14,7 @@ import numpy as np
 
 from ipmcfab.geometry.assembly import Assembly
 from ipmcfab.geometry.export import assembly_file, part_files, write_files
-from ipmcfab.geometry.inputs import load_input
+from ipmcfab.geometry.inputs import load_face_groups, load_input
 from ipmcfab.geometry.part import Part
 from ipmcfab.geometry.printability import assess_printability
 from ipmcfab.progress import ProgressCallback, report
@@ -74,16 +74,19 @@ def shape_job(
     overrides: Iterable[str] = (),
     printer: str = "ipmc-printer",
     progress: ProgressCallback | None = None,
+    face_groups: str | Path | None = None,
 ) -> dict[str, Any]:
     """Build ``name`` (preset, spec file or mesh), write its files into ``out_dir``.
 
     Writes ``<part>.stl``, ``<part>.regions.ply``, ``<part>.regions.json`` for every distinct
-    part, plus ``<robot>.3mf`` for a robot. Returns the summary (JSON-ready); nothing is
+    part, plus ``<robot>.3mf`` for a robot. ``face_groups`` names a JSON file of electrode
+    regions for a mesh (region name -> face indices). Returns the summary (JSON-ready); nothing is
     written if anything fails.
     """
     printer_spec = load_printer(printer)
     report(progress, 0, 3, "building")
-    built = load_input(name, overrides)
+    groups = None if face_groups is None else load_face_groups(face_groups)
+    built = load_input(name, overrides, groups)
     parts = built.parts if isinstance(built, Assembly) else {"part": built}
     files: dict[str, bytes] = {}
     summaries: dict[str, Any] = {}

@@ -136,3 +136,19 @@ def test_unrepairable_stl_is_refused(tmp_path: Path) -> None:
     result = runner.invoke(app, ["shape", str(tmp_path / "cap.stl"), "-o", str(out)])
     assert result.exit_code == 2 and "not watertight" in result.stderr
     assert not out.exists()
+
+
+def test_mesh_regions_from_face_groups(tmp_path: Path) -> None:
+    cube = trimesh.creation.box((10.0, 10.0, 10.0))
+    cube.export(tmp_path / "cube.ply")
+    top = np.flatnonzero(cube.face_normals[:, 2] > 0.5).tolist()
+    groups = tmp_path / "groups.json"
+    groups.write_text(json.dumps({"exterior-0": top}))
+    args = ["shape", str(tmp_path / "cube.ply"), "-o", str(tmp_path / "o"), "--json"]
+    result = runner.invoke(app, [*args, "--regions", str(groups)])
+    assert result.exit_code == 0, result.stderr
+    regions = {r["name"]: r["area_mm2"] for r in json.loads(result.stdout)["regions"]}
+    assert regions == pytest.approx({"none": 500.0, "exterior-0": 100.0})
+    groups.write_text('{"exterior-0": "all"}')
+    result = runner.invoke(app, [*args, "--regions", str(groups)])
+    assert result.exit_code == 2 and "face groups must be" in result.stderr
