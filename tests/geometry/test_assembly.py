@@ -7,10 +7,24 @@ from pathlib import Path
 import manifold3d
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from ipmcfab.errors import SpecError
-from ipmcfab.geometry import Assembly, assembly_file, load_input
+from ipmcfab.geometry import (
+    Assembly,
+    assemble_robot,
+    assembly_file,
+    gripper,
+    linear_actuator,
+    load_input,
+)
 from ipmcfab.geometry.threemf import read_threemf
+from ipmcfab.specs.robot import RobotSpec
+from ipmcfab.specs.shapes import GripperSpec, LinearActuatorSpec
+
+BODY = linear_actuator(LinearActuatorSpec(kind="linear_actuator", name="body"))
+LEG = gripper(GripperSpec(kind="gripper", name="leg"))
 
 
 def placed(assembly: Assembly, index: int) -> manifold3d.Manifold:
@@ -101,3 +115,34 @@ def test_threemf_has_one_object_per_module(tmp_path: Path) -> None:
         expected = robot.parts[key].mesh.copy()
         expected.apply_transform(matrix)
         assert mesh.bounds == pytest.approx(expected.bounds, abs=1e-6)
+
+
+chains = (
+    st.lists(st.sampled_from("LB"), min_size=1, max_size=7)
+    .map("".join)
+    .filter(lambda c: "B" in c and "LL" not in c)
+)
+
+
+@pytest.mark.slow
+@given(chains, st.floats(0.0, 5.0))
+def test_any_valid_chain_assembles(chain: str, gap: float) -> None:
+    spec = RobotSpec(kind="robot", name="r", chain=chain, module_gap_mm=gap)
+    robot = assemble_robot(spec, BODY, LEG)
+    assert "".join(m[0] for m in robot.modules) == chain
+    solids = [placed(robot, i) for i in range(len(chain))]
+    bodies = [i for i, c in enumerate(chain) if c == "B"]
+    legs = [i for i, c in enumerate(chain) if c == "L"]
+    leg_spec = LEG.spec
+    w, d, h = leg_spec.pocket_width_mm, leg_spec.pocket_depth_mm, leg_spec.pocket_height_mm
+    i = leg_spec.interference_mm
+    shell = ((w + i) * (d + i) - w * d) * h
+    for leg in legs:
+        # each leg is pressed into exactly one body's pocket
+        overlaps = [(solids[leg] ^ solids[b]).volume() for b in bodies]
+        assert sorted(overlaps)[-1] == pytest.approx(shell, rel=1e-6)
+        assert sum(overlaps) == pytest.approx(shell, rel=1e-6)
+    for first, second in zip(bodies, bodies[1:], strict=False):
+        assert (solids[first] ^ solids[second]).volume() == pytest.approx(0.0, abs=1e-9)
+    expected_length = len(bodies) * BODY.info["length_mm"] + (len(bodies) - 1) * gap
+    assert robot.info["length_mm"] == pytest.approx(expected_length)
