@@ -1,3 +1,202 @@
-"""`ipmcfab` commands: dynamics."""
+"""`ipmcfab simulate` and `ipmcfab identify step|frequency`: the dynamics commands."""
 
 from __future__ import annotations
+
+from dataclasses import asdict
+from pathlib import Path
+
+import typer
+
+from ipmcfab.cli.app import app, print_json
+from ipmcfab.dynamics.chain import actuator_names
+from ipmcfab.dynamics.csvdata import read_columns
+from ipmcfab.dynamics.identification import identify_frequency, identify_step
+from ipmcfab.dynamics.plot import plot_trajectory
+from ipmcfab.dynamics.robot import load_robot
+from ipmcfab.dynamics.simulate import simulate as run_simulation
+from ipmcfab.dynamics.simulate import simulate_speeds
+from ipmcfab.errors import SpecError
+
+__all__ = ["simulate", "identify_app", "identify_step_command", "identify_frequency_command"]
+
+
+def _numbers(text: str, option: str) -> list[float]:
+    try:
+        return [float(part) for part in text.split(",") if part.strip()]
+    except ValueError:
+        raise SpecError(
+            f"{option} {text!r}: give comma-separated numbers, e.g. {option} 0,0,270,90"
+        ) from None
+
+
+@app.command()
+def simulate(
+    robot: str = typer.Argument(
+        ..., metavar="ROBOT", help="Robot spec file, robot preset name, or a chain such as LBBL."
+    ),
+    phases: str = typer.Option(
+        ..., "--phases", help="Phase of each actuator (deg): bodies rear->front, then legs."
+    ),
+    duration_s: float = typer.Option(60.0, "--duration-s", help="Run length (s)."),
+    amplitude_v: str = typer.Option(
+        "3", "--amplitude-v", help="Drive amplitude (V): one value or one per actuator."
+    ),
+    frequency_hz: float = typer.Option(0.05, "--frequency-hz", help="Drive frequency (Hz)."),
+    method: str = typer.Option(
+        "fast", "--method", help="fast (reduced model) or reference (Radau on Eq. 6)."
+    ),
+    plot: Path | None = typer.Option(
+        None, "--plot", help="Write rear/central/front positions over time to this PNG."
+    ),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+) -> None:
+    """Simulate a gait from rest and print the crawling speed (cm/min)."""
+    if method not in ("fast", "reference"):
+        raise SpecError(f"--method must be 'fast' or 'reference', got {method!r}")
+    loaded = load_robot(robot)
+    model = loaded.model
+    phase_list = _numbers(phases, "--phases")
+    amplitudes = _numbers(amplitude_v, "--amplitude-v")
+    amplitude: float | list[float] = amplitudes[0] if len(amplitudes) == 1 else amplitudes
+    if plot is not None or method == "reference":
+        trajectory = run_simulation(
+            model,
+            phase_list,
+            amplitude,
+            frequency_hz,
+            duration_s,
+            method=method,  # type: ignore[arg-type]
+        )
+        speed = trajectory.speed_cm_min
+        if plot is not None:
+            plot_trajectory(trajectory, plot, title=f"{loaded.name}: {speed:.3f} cm/min")
+    else:
+        speed = float(simulate_speeds(model, [phase_list], amplitude, frequency_hz, duration_s)[0])
+    names = actuator_names(model)
+    if as_json:
+        print_json(
+            {
+                "robot": loaded.name,
+                "chain": model.chain,
+                "parameters": loaded.parameters,
+                "alpha_n_per_c": float(model.alpha_n_per_c[0]),
+                "phases_deg": dict(zip(names, phase_list, strict=True)),
+                "amplitude_v": amplitude,
+                "frequency_hz": frequency_hz,
+                "duration_s": duration_s,
+                "method": method,
+                "speed_cm_min": speed,
+                "plot": str(plot) if plot is not None else None,
+            }
+        )
+        return
+    gait = ", ".join(f"{n} {p:g}" for n, p in zip(names, phase_list, strict=True))
+    amp_text = f"{amplitude:g} V" if isinstance(amplitude, float) else f"{amplitude} V"
+    typer.echo(
+        f"robot {loaded.name} ({model.chain}, {loaded.parameters} parameters, "
+        f"alpha {model.alpha_n_per_c[0]:.4g} N/C)"
+    )
+    typer.echo(f"gait (deg): {gait}; {amp_text} at {frequency_hz:g} Hz for {duration_s:g} s")
+    typer.echo(f"speed: {speed:.3f} cm/min ({method} simulator)")
+    if plot is not None:
+        typer.echo(f"plot: {plot}")
+
+
+identify_app = typer.Typer(
+    help="Fit actuator parameters to measurements (step or frequency response).",
+    no_args_is_help=True,
+)
+app.add_typer(identify_app, name="identify")
+
+
+def _pm(value: float, error: float, scale: float, unit: str, digits: int = 4) -> str:
+    return f"{value * scale:.{digits}g} +/- {error * scale:.2g} {unit}"
+
+
+@identify_app.command("step")
+def identify_step_command(
+    data: Path = typer.Argument(..., metavar="DATA.csv", help="CSV with a header row."),
+    re_ohm: float = typer.Option(..., "--re-ohm", help="Series resistor R_e (ohm)."),
+    step_v: float = typer.Option(1.0, "--step-v", help="Height of the voltage step (V)."),
+    time_column: str = typer.Option("time_s", "--time-column", help="Time column (s)."),
+    voltage_column: str = typer.Option(
+        "voltage_v", "--voltage-column", help="Column of the voltage across R_e (V)."
+    ),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+) -> None:
+    """Fit R and C to a step response (Eqs. 7-8): both (R + R_e) C and RC are reported."""
+    columns = read_columns(data, [time_column, voltage_column])
+    fit = identify_step(columns[time_column], columns[voltage_column], re_ohm, step_v)
+    if as_json:
+        print_json({"data": str(data), **asdict(fit)})
+        return
+    typer.echo(
+        f"step response {data}: {fit.n_points} samples, R_e {re_ohm:g} ohm, step {step_v:g} V"
+    )
+    typer.echo(f"  R          {_pm(fit.resistance_ohm, fit.resistance_se_ohm, 1, 'ohm')}")
+    typer.echo(f"  C          {_pm(fit.capacitance_f, fit.capacitance_se_f, 1e3, 'mF')}")
+    typer.echo(
+        f"  (R+R_e) C  {_pm(fit.circuit_time_constant_s, fit.circuit_time_constant_se_s, 1, 's')}"
+        "   circuit time constant (tau of Eq. 7)"
+    )
+    typer.echo(
+        f"  R C        {_pm(fit.actuator_time_constant_s, fit.actuator_time_constant_se_s, 1, 's')}"
+        "   actuator's own time constant (tau of Table 1)"
+    )
+    typer.echo(f"  v_e(0)     {fit.amplitude_v:.4g} V   R^2 {fit.r_squared:.4f}")
+
+
+@identify_app.command("frequency")
+def identify_frequency_command(
+    data: Path = typer.Argument(..., metavar="DATA.csv", help="CSV with a header row."),
+    stiffness_n_per_cm: float = typer.Option(
+        ..., "--stiffness-n-per-cm", help="Stiffness from a static load test (N/cm)."
+    ),
+    input_kind: str = typer.Option(
+        "force", "--input", help="force (magnitude in m/N) or voltage (m/V, needs --rc-s)."
+    ),
+    rc_s: float | None = typer.Option(None, "--rc-s", help="Actuator RC (s), voltage input."),
+    frequency_column: str = typer.Option(
+        "frequency_hz", "--frequency-column", help="Frequency column (Hz)."
+    ),
+    magnitude_column: str | None = typer.Option(
+        None,
+        "--magnitude-column",
+        help="Magnitude column (default magnitude_m_per_n, or magnitude_m_per_v for voltage).",
+    ),
+    phase_column: str = typer.Option(
+        "phase_deg", "--phase-column", help="Phase column (deg), used when present."
+    ),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+) -> None:
+    """Fit effective mass and damping to a frequency response, stiffness given (Fig. 5b2)."""
+    if input_kind not in ("force", "voltage"):
+        raise SpecError(f"--input must be 'force' or 'voltage', got {input_kind!r}")
+    magnitude = magnitude_column or (
+        "magnitude_m_per_n" if input_kind == "force" else "magnitude_m_per_v"
+    )
+    columns = read_columns(data, [frequency_column, magnitude], optional=(phase_column,))
+    fit = identify_frequency(
+        columns[frequency_column],
+        columns[magnitude],
+        stiffness_n_per_cm * 100.0,
+        columns.get(phase_column),
+        input_kind,  # type: ignore[arg-type]
+        rc_s,
+    )
+    if as_json:
+        print_json({"data": str(data), **asdict(fit)})
+        return
+    phase_note = "magnitude and phase" if fit.used_phase else "magnitude only"
+    typer.echo(
+        f"frequency response {data}: {fit.n_points} points, {phase_note}, {input_kind} input"
+    )
+    typer.echo(f"  m     {_pm(fit.mass_kg, fit.mass_se_kg, 1e3, 'g')}")
+    typer.echo(f"  b     {_pm(fit.damping_n_s_per_m, fit.damping_se_n_s_per_m, 1e3, 'dyn s/cm')}")
+    typer.echo(f"  k     {fit.stiffness_n_per_m / 100:.4g} N/cm (given)")
+    typer.echo(
+        f"  f_n   {fit.natural_frequency_hz:.4g} Hz   zeta {fit.damping_ratio:.3g}   "
+        f"rms log-magnitude residual {fit.rms_log_residual:.2g}"
+    )
+    if fit.gain_n_per_v is not None and fit.gain_se_n_per_v is not None:
+        typer.echo(f"  alpha C  {_pm(fit.gain_n_per_v, fit.gain_se_n_per_v, 1, 'N/V')}")

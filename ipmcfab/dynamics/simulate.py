@@ -80,7 +80,7 @@ def check_gaits(
     if phases.ndim != 2 or phases.shape[1] != model.n_actuators:
         raise SpecError(
             f"phases: {model.chain} needs {model.n_actuators} phases per gait ({names}), "
-            f"got shape {np.shape(phases_deg)}"
+            f"got {phases.shape[-1] if phases.ndim == 2 else np.shape(phases_deg)}"
         )
     if not np.all(np.isfinite(phases)):
         raise SpecError("phases: every phase must be a finite number of degrees")
