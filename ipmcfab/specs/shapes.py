@@ -15,7 +15,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field, ValidationError, model_validator
+from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from ipmcfab.errors import SpecError
 from ipmcfab.specs.base import Spec, parse_spec
@@ -28,6 +29,16 @@ __all__ = [
     "parse_shape",
     "block_cover_polar_deg",
 ]
+
+
+def _invalid(model: object, field: str, message: str) -> ValidationError:
+    """A validation error located at ``field`` (a cross-field rule names the field it blames)."""
+    detail = InitErrorDetails(
+        type=PydanticCustomError("cross_field", message.replace("{", "(").replace("}", ")")),
+        loc=(field,),
+        input=getattr(model, field),
+    )
+    return ValidationError.from_exception_data(type(model).__name__, [detail])
 
 
 def block_cover_polar_deg(a_mm: float, b_mm: float, wall_mm: float, block_width_mm: float) -> float:
@@ -89,20 +100,25 @@ class LinearActuatorSpec(Spec):
     def _consistent(self) -> LinearActuatorSpec:
         a, b, t = self.a_mm, self.b_mm, self.wall_mm
         if b > a:
-            raise ValueError(
-                f"b_mm ({b:g}) is larger than a_mm ({a:g}): a_mm is the semi-major axis, "
-                "swap the two"
+            raise _invalid(
+                self,
+                "b_mm",
+                f"{b:g} is larger than a_mm ({a:g}): a_mm is the semi-major axis, swap the two",
             )
         r_min = b * b / a
         if t >= r_min:
-            raise ValueError(
-                f"wall_mm ({t:g}) must be thinner than the smallest radius of curvature "
-                f"b_mm^2/a_mm = {r_min:.4g} mm: reduce wall_mm or make the ellipse rounder"
+            raise _invalid(
+                self,
+                "wall_mm",
+                f"{t:g} must be thinner than the smallest radius of curvature "
+                f"b_mm^2/a_mm = {r_min:.4g} mm: reduce wall_mm or make the ellipse rounder",
             )
         if self.block_width_mm >= 2 * b:
-            raise ValueError(
-                f"block_width_mm ({self.block_width_mm:g}) must be narrower than the minor "
-                f"axis 2*b_mm = {2 * b:g}: reduce block_width_mm"
+            raise _invalid(
+                self,
+                "block_width_mm",
+                f"{self.block_width_mm:g} must be narrower than the minor axis "
+                f"2*b_mm = {2 * b:g}: reduce block_width_mm",
             )
         for pocket, block, what in (
             ("pocket_width_mm", "block_width_mm", "across"),
@@ -110,10 +126,12 @@ class LinearActuatorSpec(Spec):
             ("pocket_height_mm", "height_mm", "into"),
         ):
             if getattr(self, pocket) >= getattr(self, block):
-                raise ValueError(
-                    f"{pocket} ({getattr(self, pocket):g}) must be smaller than {block} "
+                raise _invalid(
+                    self,
+                    pocket,
+                    f"{getattr(self, pocket):g} must be smaller than {block} "
                     f"({getattr(self, block):g}) to leave material {what} the block: "
-                    f"reduce {pocket} or enlarge {block}"
+                    f"reduce {pocket} or enlarge {block}",
                 )
         self._check_splits()
         return self
@@ -121,8 +139,8 @@ class LinearActuatorSpec(Spec):
     def _check_splits(self) -> None:
         s = self.split_angles_deg
         if any(not 0 <= x < 360 for x in s) or any(s[k] >= s[k + 1] for k in range(3)):
-            raise ValueError(
-                f"split_angles_deg {list(s)} must be 4 ascending angles in [0, 360) deg"
+            raise _invalid(
+                self, "split_angles_deg", f"{list(s)} must be 4 ascending angles in [0, 360) deg"
             )
         cover = block_cover_polar_deg(self.a_mm, self.b_mm, self.wall_mm, self.block_width_mm)
         # A gap is an arc of electrode_gap_mm; on either face the polar angle turns by at most
@@ -131,16 +149,20 @@ class LinearActuatorSpec(Spec):
         for k, angle in enumerate(s):
             from_vertex = min(abs((angle + 180) % 360 - 180), abs(angle - 180))
             if from_vertex <= cover + half_gap_deg:
-                raise ValueError(
-                    f"split_angles_deg[{k}] = {angle:g} lies on the end block, which covers "
-                    f"polar angles within {cover:.3g} deg of the major axis: move it away from "
-                    "the axis, narrow block_width_mm or reduce electrode_gap_mm"
+                raise _invalid(
+                    self,
+                    "split_angles_deg",
+                    f"angle {k} ({angle:g}) lies on the end block, which covers polar angles "
+                    f"within {cover:.3g} deg of the major axis: move it away from the axis, "
+                    "narrow block_width_mm or reduce electrode_gap_mm",
                 )
         spans = [s[k] - s[k - 1] if k else s[0] + 360 - s[3] for k in range(4)]
         if min(spans) <= 2 * half_gap_deg:
-            raise ValueError(
-                f"electrode_gap_mm ({self.electrode_gap_mm:g}) leaves no electrode between "
-                f"split_angles_deg {list(s)}: reduce electrode_gap_mm or spread the splits"
+            raise _invalid(
+                self,
+                "electrode_gap_mm",
+                f"{self.electrode_gap_mm:g} leaves no electrode between split_angles_deg "
+                f"{list(s)}: reduce electrode_gap_mm or spread the splits",
             )
 
 
@@ -211,40 +233,51 @@ class GripperSpec(Spec):
     def _consistent(self) -> GripperSpec:
         smallest = min(self.pocket_width_mm, self.pocket_depth_mm)
         if self.interference_mm >= smallest:
-            raise ValueError(
-                f"interference_mm ({self.interference_mm:g}) is larger than the pocket "
-                f"(smallest side {smallest:g} mm): use a press-fit interference of a few "
-                "tenths of a millimetre at most"
+            raise _invalid(
+                self,
+                "interference_mm",
+                f"{self.interference_mm:g} is larger than the pocket (smallest side "
+                f"{smallest:g} mm): use a press-fit interference of a few tenths of a mm",
             )
         if self.protrusion_depth_mm > self.height_mm:
-            raise ValueError(
+            raise _invalid(
+                self,
+                "pocket_depth_mm",
                 f"the protrusion (pocket_depth_mm + interference_mm = "
                 f"{self.protrusion_depth_mm:g}) is taller than height_mm ({self.height_mm:g}): "
-                "raise height_mm or reduce pocket_depth_mm"
+                "raise height_mm or reduce pocket_depth_mm",
             )
         r_in, r_out = self.inner_radius_mm, self.outer_radius_mm
         if self.opening_gap_mm >= 1.8 * r_in:
-            raise ValueError(
-                f"opening_gap_mm ({self.opening_gap_mm:g}) leaves no arms inside a ring of "
-                f"inner radius {r_in:g}: make it smaller than {1.8 * r_in:.3g}"
+            raise _invalid(
+                self,
+                "opening_gap_mm",
+                f"{self.opening_gap_mm:g} leaves no arms inside a ring of inner radius "
+                f"{r_in:g}: make it smaller than {1.8 * r_in:.3g}",
             )
         if self.protrusion_width_mm >= 1.8 * r_out:
-            raise ValueError(
+            raise _invalid(
+                self,
+                "pocket_width_mm",
                 f"the protrusion (pocket_width_mm + interference_mm = "
                 f"{self.protrusion_width_mm:g}) is wider than the ring allows: make it "
-                f"smaller than {1.8 * r_out:.3g} or enlarge tube_diameter_mm"
+                f"smaller than {1.8 * r_out:.3g} or enlarge tube_diameter_mm",
             )
         if self.protrusion_width_mm < self.electrode_gap_mm:
-            raise ValueError(
-                f"the protrusion ({self.protrusion_width_mm:g} mm wide) must be at least "
-                f"electrode_gap_mm ({self.electrode_gap_mm:g}) wide, since it separates the "
-                "outer electrodes: reduce electrode_gap_mm"
+            raise _invalid(
+                self,
+                "electrode_gap_mm",
+                f"{self.electrode_gap_mm:g} is wider than the protrusion "
+                f"({self.protrusion_width_mm:g} mm), which separates the outer electrodes: "
+                "reduce electrode_gap_mm",
             )
         back_half_deg = math.degrees(self.electrode_gap_mm / (2 * r_in))
         cut_half_deg = math.degrees(math.asin(self.opening_gap_mm / (2 * r_in)))
         if back_half_deg + cut_half_deg >= 170:
-            raise ValueError(
-                "electrode_gap_mm and opening_gap_mm leave no inner electrode: reduce them"
+            raise _invalid(
+                self,
+                "electrode_gap_mm",
+                "together with opening_gap_mm it leaves no inner electrode: reduce them",
             )
         return self
 
