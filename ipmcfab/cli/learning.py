@@ -1,3 +1,130 @@
-"""`ipmcfab` commands: learning."""
+"""`ipmcfab` commands: learning (``optimize``, ``experiment hypotheses``)."""
 
 from __future__ import annotations
+
+import contextlib
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import typer
+
+from ipmcfab.cli.app import app, fail, print_json, progress_bar
+
+__all__ = ["optimize", "hypotheses"]
+
+experiment_app = typer.Typer(help="Re-run the paper's experiments.", no_args_is_help=True)
+app.add_typer(experiment_app, name="experiment")
+
+
+@contextlib.contextmanager
+def _one_blas_thread() -> Iterator[None]:
+    # Small GP matrices: multi-threaded BLAS on a busy machine is far slower than one thread.
+    try:
+        from threadpoolctl import threadpool_limits  # type: ignore[import-untyped]
+    except ImportError:
+        yield
+        return
+    with threadpool_limits(limits=1, user_api="blas"):
+        yield
+
+
+@app.command()
+def optimize(
+    robot: str = typer.Argument(..., help="Robot preset, robot TOML, or chain such as LBBL."),
+    method: str = typer.Option("bo", help="bo | bo-residual | pg | random."),
+    target: str = typer.Option("best", help="PI target: best | shrinking | known:F (F of best)."),
+    evals: int = typer.Option(40, help="Number of evaluations (trials)."),
+    noise_snr: str = typer.Option("inf", help="Model noise: inf | 100 | 10 (std = best / SNR)."),
+    seed: int = typer.Option(0, help="Seed of the optimiser and the noise."),
+    plant: bool = typer.Option(False, "--plant", help="Optimise the simulated robot (stiction)."),
+    json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
+    plot: Path | None = typer.Option(None, help="Write a convergence plot (PNG)."),
+) -> None:
+    """Learn a gait: print the best phases (deg) and the speed (cm/min)."""
+    from ipmcfab.learning.optimize import optimize_gait, parse_snr, plot_run
+
+    if plot is not None and plot.suffix.lower() != ".png":
+        fail(f"--plot {plot}: the plot is a PNG; give a file name ending in .png")
+    snr = parse_snr(noise_snr)
+    with _one_blas_thread(), progress_bar("optimising", enabled=not json_out) as progress:
+        try:
+            result = optimize_gait(robot, method, target, evals, snr, seed, plant, progress)
+        except KeyboardInterrupt:
+            fail("interrupted: nothing was written")
+            return
+    if plot is not None:
+        plot_run(result, plot)
+    gait = dict(zip(result.actuators, np.round(result.best_phases_deg, 2).tolist(), strict=True))
+    if json_out:
+        print_json(
+            {
+                "robot": result.robot,
+                "method": result.method,
+                "target": result.target,
+                "noise_snr": None if np.isinf(result.snr) else result.snr,
+                "plant": result.plant,
+                "seed": result.seed,
+                "evaluations": len(result.run.observed),
+                "best_phases_deg": gait,
+                "best_speed_cm_min": result.best_speed_cm_min,
+                "grid_optimum_cm_min": None
+                if result.optimum is None
+                else result.optimum.speed_cm_min,
+                "observed_cm_min": result.run.observed.tolist(),
+                "recommended_speed_cm_min": result.run.score.tolist(),
+            }
+        )
+        return
+    typer.echo(
+        f"{result.robot}: {result.method}, target {result.target}, "
+        f"{len(result.run.observed)} evaluations"
+        f"{' on the plant' if result.plant else ''}"
+    )
+    typer.echo("best gait (deg): " + ", ".join(f"{k} {v:g}" for k, v in gait.items()))
+    typer.echo(f"speed: {result.best_speed_cm_min:.4f} cm/min (noise-free)")
+    if result.optimum is not None:
+        typer.echo(
+            f"grid optimum: {result.optimum.speed_cm_min:.4f} cm/min "
+            f"({100 * result.best_speed_cm_min / result.optimum.speed_cm_min:.1f} %)"
+        )
+    if plot is not None:
+        typer.echo(f"plot: {plot}")
+
+
+@experiment_app.command()
+def hypotheses(
+    robot: str = typer.Option("crawler-lbbl", help="Robot preset (the paper uses LBBL)."),
+    seeds: int = typer.Option(10, help="Repeats per method, noise level and initial gait."),
+    out: Path = typer.Option(Path("hypotheses"), "-o", "--out", help="Output folder."),
+    plant: bool = typer.Option(True, help="Also run uniform vs sim-trained prior on the plant."),
+    bo_evals: int = typer.Option(50, help="BO budget per run on the model."),
+    pg_evals: int = typer.Option(200, help="Policy-gradient budget per run."),
+    plant_evals: int = typer.Option(40, help="Budget per run on the plant."),
+) -> None:
+    """H1 (BO vs policy gradient) and H2 (known target, sim prior): table, JSON and figures."""
+    from ipmcfab.learning.experiment_report import summary_table, write_results
+    from ipmcfab.learning.experiments import HypothesisDesign, run_hypotheses, summarize, verdicts
+    from ipmcfab.learning.robots import load_robot
+
+    design = HypothesisDesign(
+        seeds=seeds,
+        bo_evaluations=bo_evals,
+        pg_evaluations=pg_evals,
+        plant_evaluations=plant_evals,
+        plant=plant,
+    )
+    rob = load_robot(robot)
+    with _one_blas_thread(), progress_bar("hypotheses") as progress:
+        results = run_hypotheses(rob, design, progress)
+    if not results.runs:
+        fail("interrupted before the first run finished: nothing was written")
+    write_results(results, out)
+    typer.echo(summary_table(summarize(results)))
+    for v in verdicts(results):
+        typer.echo(f"{v.name}: {'holds' if v.holds else 'does NOT hold'} - {v.detail}")
+    state = " (interrupted: partial)" if results.interrupted else ""
+    typer.echo(
+        f"wrote {out}/hypotheses.md, hypotheses.json, fig6_convergence.png"
+        f"{', fig9_plant.png' if plant else ''} in {results.seconds:.0f} s{state}"
+    )

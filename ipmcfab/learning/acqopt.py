@@ -12,11 +12,11 @@ approached from 0 deg.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import minimize
 from scipy.stats import qmc
 
@@ -49,8 +49,8 @@ def _to_inputs(U: FloatArray, bounds: FloatArray, periodic: NDArray[np.bool_]) -
 
 def maximize_acquisition(
     acquisition: Callable[[FloatArray], FloatArray],
-    bounds: Sequence[Sequence[float]],
-    periodic: Sequence[bool] | None = None,
+    bounds: ArrayLike,
+    periodic: ArrayLike | None = None,
     seed: int | np.random.Generator = 0,
     best_points: FloatArray | None = None,
     n_raw: int = 512,

@@ -24,7 +24,7 @@ from collections.abc import Callable, Sequence
 from typing import Literal
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 from scipy.stats import qmc
 
 from ipmcfab.errors import OptimizerError
@@ -48,13 +48,13 @@ AcquisitionName = Literal["pi", "ei", "ucb"]
 ACQUISITIONS: tuple[str, ...] = ("pi", "ei", "ucb")
 
 
-def default_kernel(periodic: Sequence[bool]) -> SquaredExponential:
+def default_kernel(periodic: ArrayLike) -> SquaredExponential:
     """The SE-ARD kernel for the unit cube: period 1 on periodic inputs.
 
     Initial length scale 0.2 (72 deg on a phase) and bounds 0.03-5 are assumptions: below 0.03
     (11 deg) the GP could explain noise by wiggles; above 5 an input is irrelevant.
     """
-    per = [1.0 if p else None for p in periodic]
+    per = [1.0 if p else None for p in np.asarray(periodic, dtype=bool).reshape(-1)]
     return SquaredExponential(
         [0.2] * len(per),
         1.0,

@@ -27,7 +27,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from ipmcfab.errors import OptimizerError
 
@@ -66,7 +66,7 @@ class Kernel:
         return np.array([self(a[None, :], a[None, :])[0, 0] for a in A], dtype=float)
 
     def gradient(self, A: FloatArray) -> FloatArray:
-        """(n, n, p) derivative of ``self(A, A)`` with respect to ``theta`` (central differences)."""
+        """(n, n, p) derivative of ``self(A, A)`` with respect to ``theta`` (by differences)."""
         theta = self.theta
         step = 1e-6
         grads = []
@@ -92,7 +92,7 @@ class SquaredExponential(Kernel):
 
     def __init__(
         self,
-        length_scales: Sequence[float],
+        length_scales: ArrayLike,
         signal_variance: float = 1.0,
         periods: Sequence[float | None] | None = None,
         dims: Sequence[int] | None = None,

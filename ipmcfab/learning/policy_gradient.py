@@ -51,7 +51,9 @@ class PolicyGradient:
     ) -> None:
         self.space = SearchSpace.make(bounds, periodic)
         d = self.space.dim
-        self.theta = self.space.check_points(np.asarray(initial, dtype=float)[None, :], "initial")[0]
+        self.theta = self.space.check_points(np.asarray(initial, dtype=float)[None, :], "initial")[
+            0
+        ]
         self.epsilon = np.broadcast_to(np.asarray(epsilon, dtype=float), (d,)).copy()
         self.eta = np.broadcast_to(np.asarray(eta, dtype=float), (d,)).copy()
         if np.any(self.epsilon <= 0) or np.any(self.eta <= 0):
@@ -76,9 +78,9 @@ class PolicyGradient:
         """The next perturbed policy to evaluate (d,)."""
         if self._next == len(self._signs):
             if self._signs.shape[0] and len(self._scores) < len(self._signs):
-                raise OptimizerError("policy gradient: tell() every asked policy before asking more")
-            self._signs = self._rng.integers(-1, 2, (self.n_perturbations, self.space.dim))
-            self._signs = self._signs.astype(float)
+                raise OptimizerError("policy gradient: tell() each asked policy before asking more")
+            draws = self._rng.integers(-1, 2, (self.n_perturbations, self.space.dim))
+            self._signs = draws.astype(float)
             self._scores, self._next = [], 0
         x = self._move(self.theta + self._signs[self._next] * self.epsilon)
         self._next += 1

@@ -25,7 +25,10 @@ class RandomSearch:
     """
 
     def __init__(
-        self, bounds: Sequence[Sequence[float]], periodic: Sequence[bool] | None = None, seed: int = 0
+        self,
+        bounds: Sequence[Sequence[float]],
+        periodic: Sequence[bool] | None = None,
+        seed: int = 0,
     ) -> None:
         self.space = SearchSpace.make(bounds, periodic)
         self._rng = np.random.default_rng(seed)

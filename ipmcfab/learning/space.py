@@ -8,11 +8,10 @@ scales.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from ipmcfab.errors import OptimizerError
 
@@ -22,9 +21,7 @@ FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
 
-def check_bounds(
-    bounds: Sequence[Sequence[float]], periodic: Sequence[bool] | None
-) -> tuple[FloatArray, BoolArray]:
+def check_bounds(bounds: ArrayLike, periodic: ArrayLike | None) -> tuple[FloatArray, BoolArray]:
     """Validate ``bounds`` (d, 2) and ``periodic`` (d,); returns them as arrays.
 
     Raises:
@@ -64,9 +61,7 @@ class SearchSpace:
     periodic: BoolArray
 
     @classmethod
-    def make(
-        cls, bounds: Sequence[Sequence[float]], periodic: Sequence[bool] | None = None
-    ) -> SearchSpace:
+    def make(cls, bounds: ArrayLike, periodic: ArrayLike | None = None) -> SearchSpace:
         """Validate and build (see :func:`check_bounds`)."""
         b, per = check_bounds(bounds, periodic)
         return cls(bounds=b, periodic=per)

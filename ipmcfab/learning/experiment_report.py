@@ -1,0 +1,256 @@
+"""Write the hypothesis results: a Markdown table, JSON, and figures like the paper's Fig. 6/9.
+
+Files (written into a temporary folder that replaces ``out_dir`` only when complete):
+
+- ``hypotheses.md``: the design, the optimum, the summary table and the verdicts;
+- ``hypotheses.json``: the same numbers plus every run's per-evaluation scores;
+- ``fig6_convergence.png``: noise-free speed of the recommended gait against evaluation, one
+  panel per method (rows) and noise level (columns), every run thin and the median thick;
+- ``fig9_plant.png``: measured speed per evaluation on the plant for both priors.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ipmcfab.io import atomic_directory  # noqa: E402
+from ipmcfab.learning.experiments import (  # noqa: E402
+    BO_BEST,
+    BO_KNOWN,
+    BO_SIM_PRIOR,
+    BO_UNIFORM,
+    PG,
+    HypothesisResults,
+    SummaryRow,
+    summarize,
+    verdicts,
+)
+
+__all__ = ["results_to_dict", "results_to_markdown", "write_results", "summary_table"]
+
+
+def _fmt(value: float, budget: int) -> str:
+    return f">{budget}" if value > budget else f"{value:g}"
+
+
+def summary_table(rows: list[SummaryRow]) -> str:
+    """The Markdown table of evaluations to 90 % and 95 % (median [IQR]) per method and noise."""
+    lines = [
+        "| part | method | noise | runs | budget | to 90 %: median [IQR] | reached | "
+        "to 95 %: median [IQR] | reached | final / optimum |",
+        "|---|---|---|---:|---:|---|---:|---|---:|---:|",
+    ]
+    for r in rows:
+        b = r.budget
+        lines.append(
+            f"| {r.part} | {r.method} | {r.noise} | {r.n_runs} | {b} | "
+            f"{_fmt(r.median_90, b)} [{_fmt(r.iqr_90[0], b)}, {_fmt(r.iqr_90[1], b)}] | "
+            f"{r.reached_90}/{r.n_runs} | "
+            f"{_fmt(r.median_95, b)} [{_fmt(r.iqr_95[0], b)}, {_fmt(r.iqr_95[1], b)}] | "
+            f"{r.reached_95}/{r.n_runs} | {r.final_fraction_median:.3f} |"
+        )
+    return "\n".join(lines)
+
+
+def results_to_dict(results: HypothesisResults) -> dict[str, Any]:
+    """Everything as JSON-ready data (per-run scores included)."""
+    d = results.design
+    return {
+        "robot": results.robot,
+        "interrupted": results.interrupted,
+        "seconds": results.seconds,
+        "design": {
+            "seeds": d.seeds,
+            "snrs": [None if np.isinf(s) else s for s in d.snrs],
+            "initial_gaits_deg": [list(g) for g in d.initial_gaits_deg],
+            "bo_evaluations": d.bo_evaluations,
+            "pg_evaluations": d.pg_evaluations,
+            "plant_evaluations": d.plant_evaluations,
+            "known_fraction": d.known_fraction,
+            "grid_step_deg": d.grid_step_deg,
+        },
+        "optimum": {
+            "phases_deg": results.optimum.phases_deg.tolist(),
+            "speed_cm_min": results.optimum.speed_cm_min,
+            "grid_evaluations": results.optimum.n_evaluations,
+        },
+        "plant_optimum": None
+        if results.plant_optimum is None
+        else {
+            "phases_deg": results.plant_optimum.phases_deg.tolist(),
+            "speed_cm_min": results.plant_optimum.speed_cm_min,
+            "grid_step_deg": results.plant_optimum.grid_step_deg,
+        },
+        "summary": [
+            {
+                "part": r.part,
+                "method": r.method,
+                "noise": r.noise,
+                "runs": r.n_runs,
+                "budget": r.budget,
+                "reached_90": r.reached_90,
+                "reached_95": r.reached_95,
+                "median_90": r.median_90,
+                "iqr_90": list(r.iqr_90),
+                "median_95": r.median_95,
+                "iqr_95": list(r.iqr_95),
+                "final_fraction_median": r.final_fraction_median,
+            }
+            for r in summarize(results)
+        ],
+        "verdicts": [
+            {"name": v.name, "statement": v.statement, "holds": v.holds, "detail": v.detail}
+            for v in verdicts(results)
+        ],
+        "runs": [
+            {
+                "part": run.part,
+                "method": run.method,
+                "noise": run.noise,
+                "initial": run.initial,
+                "seed": run.seed,
+                "seconds": run.result.seconds,
+                "score_cm_min": run.result.score.tolist(),
+                "observed_cm_min": run.result.observed.tolist(),
+                "final_gait_deg": run.result.recommended[-1].tolist(),
+            }
+            for run in results.runs
+        ],
+    }
+
+
+def results_to_markdown(results: HypothesisResults) -> str:
+    """The report: design, optimum, table, verdicts."""
+    d = results.design
+    opt = results.optimum
+    snrs = ", ".join("none" if np.isinf(s) else f"SNR {s:g}" for s in d.snrs)
+    lines = [
+        f"# Hypotheses on {results.robot}",
+        "",
+        f"- Optimum (dense {d.grid_step_deg:g} deg grid, refined): free phases "
+        f"{np.round(opt.phases_deg, 1).tolist()} deg, {opt.speed_cm_min:.4f} cm/min.",
+        f"- Noise: {snrs}; noise std = optimum speed / SNR. Seeds: {d.seeds}; initial gaits "
+        f"{[list(g) for g in d.initial_gaits_deg]} deg.",
+        f"- Budgets: BO {d.bo_evaluations}, PG {d.pg_evaluations}, plant {d.plant_evaluations} "
+        "evaluations. A run that never reaches a level counts as budget + 1 (shown as >budget).",
+        "- Scored on the noise-free speed of the gait each method recommends after each "
+        "evaluation.",
+    ]
+    if results.plant_optimum is not None:
+        po = results.plant_optimum
+        lines.append(
+            f"- Plant (one simulated robot: stiction, scatter, degradation, noise): levels are "
+            f"fractions of the fresh plant's noise-free optimum ({po.grid_step_deg:g} deg grid, "
+            f"refined) {np.round(po.phases_deg, 1).tolist()} deg, {po.speed_cm_min:.4f} cm/min."
+        )
+    lines.append(f"- Wall time: {results.seconds:.0f} s.")
+    if results.interrupted:
+        lines.append("- **Interrupted**: only the runs that finished are included.")
+    lines += ["", summary_table(summarize(results)), "", "## Verdicts", ""]
+    for v in verdicts(results):
+        lines.append(
+            f"- **{v.name}** ({'holds' if v.holds else 'does not hold'}): "
+            f"{v.statement}. {v.detail}."
+        )
+    return "\n".join(lines) + "\n"
+
+
+def _fig6(results: HypothesisResults, path: Path) -> None:
+    methods = [PG, BO_BEST, BO_KNOWN]
+    noises = list(dict.fromkeys(r.noise for r in results.runs if r.part == "model"))
+    if not noises:
+        return
+    best = results.optimum.speed_cm_min
+    fig, axes = plt.subplots(
+        len(methods), len(noises), figsize=(4 * len(noises), 9), squeeze=False, sharey=True
+    )
+    for i, method in enumerate(methods):
+        for j, noise in enumerate(noises):
+            ax = axes[i][j]
+            group = [
+                r
+                for r in results.runs
+                if r.part == "model" and r.method == method and r.noise == noise
+            ]
+            for r in group:
+                ax.plot(
+                    np.arange(1, len(r.result.score) + 1),
+                    r.result.score,
+                    color="C0" if r.initial == 0 else "C1",
+                    alpha=0.3,
+                    lw=0.8,
+                )
+            if group:
+                n = min(len(r.result.score) for r in group)
+                med = np.median([r.result.score[:n] for r in group], axis=0)
+                ax.plot(np.arange(1, n + 1), med, color="k", lw=2, label="median")
+            ax.axhline(0.95 * best, color="r", ls="--", lw=1, label="95 % of optimum")
+            ax.set_title(f"{method}\nnoise: {noise}", fontsize=9)
+            ax.set_xlabel("evaluation")
+            if j == 0:
+                ax.set_ylabel("speed of recommended gait (cm/min)")
+    axes[0][0].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _fig9(results: HypothesisResults, path: Path) -> None:
+    plant = [r for r in results.runs if r.part == "plant"]
+    if not plant:
+        return
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+    for ax, method, color in ((axes[0], BO_UNIFORM, "C0"), (axes[1], BO_SIM_PRIOR, "C2")):
+        group = [r for r in plant if r.method == method]
+        for r in group:
+            ax.plot(
+                np.arange(1, len(r.result.observed) + 1),
+                r.result.observed,
+                "o",
+                ms=2,
+                color=color,
+                alpha=0.35,
+            )
+        if group:
+            n = min(len(r.result.score) for r in group)
+            ax.plot(
+                np.arange(1, n + 1),
+                np.median([r.result.observed[:n] for r in group], 0),
+                color="k",
+                lw=1.5,
+                label="median measured",
+            )
+            ax.plot(
+                np.arange(1, n + 1),
+                np.median([r.result.score[:n] for r in group], 0),
+                color="r",
+                lw=1.5,
+                label="median fresh speed of recommendation",
+            )
+        ax.set_title(method, fontsize=9)
+        ax.set_xlabel("evaluation")
+        ax.legend(fontsize=8)
+    axes[0].set_ylabel("speed (cm/min)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def write_results(results: HypothesisResults, out_dir: str | Path) -> Path:
+    """Write the Markdown, JSON and figures into ``out_dir`` (atomically); returns the folder."""
+    with atomic_directory(out_dir) as tmp:
+        (tmp / "hypotheses.md").write_text(results_to_markdown(results), encoding="utf-8")
+        (tmp / "hypotheses.json").write_text(
+            json.dumps(results_to_dict(results), indent=1), encoding="utf-8"
+        )
+        _fig6(results, tmp / "fig6_convergence.png")
+        _fig9(results, tmp / "fig9_plant.png")
+    return Path(out_dir)
