@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import typer
@@ -235,10 +236,11 @@ def campaign_status(
             f"{side.best.index} (phases {phases} deg)"
         )
     for p in summary.drift:
+        ratio = f", x{p.ratio:.2f}" if p.baseline_cm_min > 0 and p.speed_cm_min >= 0 else ""
         typer.echo(
-            f"drift: trial {p.index} re-ran trial {p.baseline_index}'s gait "
-            f"({p.direction}): {p.speed_cm_min:.4g} vs {p.baseline_cm_min:.4g} cm/min "
-            f"(x{p.ratio:.2f})"
+            f"drift: trial {p.index} re-ran the gait of trial {p.baseline_index} ({p.direction}): "
+            f"{p.speed_cm_min:.4g} cm/min, first {p.baseline_cm_min:.4g} "
+            f"({p.speed_cm_min - p.baseline_cm_min:+.3g}{ratio})"
         )
     if state.pending is not None:
         typer.echo(f"pending: trial {state.pending.index} ({state.pending.direction})")
@@ -298,7 +300,8 @@ def track(
     from ipmcfab.measure.tracking import track_video
 
     region = None if roi is None else _parse_roi(roi)
-    with progress_bar("tracking", enabled=not json_out) as progress:
+    # A bar only on a terminal: in a log or a pipe it is noise.
+    with progress_bar("tracking", enabled=not json_out and sys.stderr.isatty()) as progress:
         result = track_video(video, region, scale_mm_per_px, fps, progress=progress)
     write_positions_csv(output, result.series)
     series = result.series
