@@ -33,7 +33,12 @@ from ipmcfab.estimate.mechanics import (
     ring_coupling,
 )
 from ipmcfab.estimate.parameters import BodyParameters, LegParameters
-from ipmcfab.estimate.regions import angular_span_rad, electrode_pairs, pair_regions
+from ipmcfab.estimate.regions import (
+    angular_span_rad,
+    electrode_pairs,
+    pair_regions,
+    region_height_mm,
+)
 from ipmcfab.estimate.ring import RingStiffness, ring_centreline, ring_stiffness
 from ipmcfab.geometry.part import Part
 
@@ -258,7 +263,7 @@ def estimate_part(part: Part, constants: ElectromechanicalConstants) -> PartEsti
     """
     regions = pair_regions(part)
     wall_mm = part.info.get("wall_mm")
-    pairs, plated_height_m = electrode_pairs(
+    pairs = electrode_pairs(
         part, regions, None if wall_mm is None else float(wall_mm), constants.length_scale
     )
     electrical = estimate_electrical(pairs, constants)
@@ -268,6 +273,11 @@ def estimate_part(part: Part, constants: ElectromechanicalConstants) -> PartEsti
     )
     stiffness = coupling = friction = None
     if part.kind == "linear_actuator":
+        # The ring's electrodes are strips up its lateral faces: their plated height is their
+        # extent along the extrusion axis.
+        plated_height_m = np.array(
+            [region_height_mm(part, i) * scale * 1e-3 for i in regions.exterior]
+        )
         stiffness, coupling = _ring_estimates(
             part, constants, regions.exterior, plated_height_m, electrical.overlap_area_m2
         )

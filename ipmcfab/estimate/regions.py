@@ -24,6 +24,7 @@ __all__ = [
     "region_components",
     "faces_perimeter_mm",
     "region_squares",
+    "region_height_mm",
     "measured_wall_mm",
     "angular_span_rad",
     "electrode_pairs",
@@ -147,8 +148,8 @@ def angular_span_rad(part: Part, index: int, centre_xy_mm: np.ndarray) -> tuple[
 
 def electrode_pairs(
     part: Part, regions: PairRegions, wall_mm: float | None, length_scale: float
-) -> tuple[ElectrodePairs, np.ndarray]:
-    """Return the hydrated electrode-pair geometry of ``part`` and each pair's plated height (m).
+) -> ElectrodePairs:
+    """Return the hydrated electrode-pair geometry of ``part``.
 
     wall_mm : the wall between the electrodes when the generator knows it; None to measure it.
     length_scale : printed-to-hydrated length factor (1 + linear swelling).
@@ -174,4 +175,10 @@ def electrode_pairs(
         interior_squares=int_sq[:, 0],
         wall_m=walls * length_scale * 1e-3,
     )
-    return pairs, ext_sq[:, 1] * length_scale * 1e-3
+    return pairs
+
+
+def region_height_mm(part: Part, index: int) -> float:
+    """Return the extent (mm) of region ``index`` along z (a generated part's extrusion axis)."""
+    z = part.mesh.vertices[np.unique(part.mesh.faces[part.face_regions == index])][:, 2]
+    return float(z.max() - z.min())

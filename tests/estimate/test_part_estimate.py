@@ -7,6 +7,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import trimesh
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from ipmcfab.errors import MeshError, SpecError
 from ipmcfab.estimate.constants import load_constants
@@ -107,3 +109,44 @@ def test_body_needs_a_leg_friction(presets: tuple[PartEstimate, PartEstimate]) -
     params = body.to_body_parameters(friction_n_s_per_m=0.01)
     assert params.end_mass_kg == pytest.approx(body.mass_kg / 2)
     assert params.friction_n_s_per_m == 0.01
+
+
+@settings(max_examples=5)
+@given(
+    a_mm=st.floats(14.0, 30.0),
+    ratio=st.floats(0.4, 0.8),
+    wall_mm=st.floats(0.5, 1.2),
+    height_mm=st.floats(3.0, 10.0),
+    factor=st.floats(1.2, 3.0),
+)
+def test_generated_actuator_scales_with_its_height(
+    a_mm: float, ratio: float, wall_mm: float, height_mm: float, factor: float
+) -> None:
+    """Taller by f: plated areas, C and k grow by f exactly; the ionic path shrinks by f."""
+    from ipmcfab.geometry import linear_actuator
+    from ipmcfab.specs.shapes import LinearActuatorSpec
+
+    def build(h: float) -> PartEstimate:
+        spec = LinearActuatorSpec(
+            kind="linear_actuator",
+            name="a",
+            a_mm=a_mm,
+            b_mm=a_mm * ratio,
+            wall_mm=wall_mm,
+            height_mm=h,
+            pocket_height_mm=0.5 * height_mm,
+        )
+        return estimate_part(linear_actuator(spec), CONSTANTS)
+
+    low, high = build(height_mm), build(height_mm * factor)
+    assert high.capacitance_f == pytest.approx(low.capacitance_f * factor, rel=1e-6)
+    assert high.stiffness_n_per_m == pytest.approx(low.stiffness_n_per_m * factor, rel=1e-9)
+    assert high.electrical.ionic_resistance_ohm == pytest.approx(
+        low.electrical.ionic_resistance_ohm / factor, rel=1e-6
+    )
+    # (The electrode term scales as 1/f only while the arcs stay longer than the height: the
+    # current runs along a strip's long side; test_regions checks squares = arc / height.)
+    # alpha = k * extension / q: k and q both grow by f, the imposed curvature does not change.
+    assert high.alpha_n_per_c == pytest.approx(low.alpha_n_per_c, rel=1e-6)
+    for est in (low, high):
+        assert est.time_constant_s == pytest.approx(est.resistance_ohm * est.capacitance_f)
