@@ -3,12 +3,12 @@
 Each is a one-line model whose assumption is stated here and in the material file:
 
 * **Mass** (hydrated): ``m = rho_h V_h + m_Pt A_plated``; the part's printed volume and area
-  are scaled by the isotropic hydration swelling before this (``ipmcfab.estimate.part``).
+  are scaled by the isotropic hydration swelling before this (``estimate.part_estimate``).
 * **m1 / m2 split** of a body (paper Fig. 5a2, Table 1): the ring is lumped half on each of
   its two nodes; a leg on a node adds its whole mass to the body at a chain end (m1) and half
   to each of the two bodies sharing an inner node (m2), so that an inner node's mass
-  ``m2_i + m2_(i+1)`` holds the leg once. Table 1 has m1 > m2 for both bodies, as this gives
-  when the measured end carried a gripper.
+  ``m2_i + m2_(i+1)`` holds the leg once. Table 1 has m1 > m2 for both bodies, which this
+  split reproduces when the end node carries a gripper.
 * **Damping** b: a modal damping ratio ``zeta`` of the body's first mode, its end mass m1 on
   the spring k (the paper's test: one end fixed, the free end measured, Fig. 5b2):
   ``b = 2 zeta sqrt(k m1)``.
@@ -16,15 +16,19 @@ Each is a one-line model whose assumption is stated here and in the material fil
   viscous contact ``c = mu A_contact / h_film`` over the gripper's tube-facing area; ``h_film``
   is calibrated (see the material file), not measured.
 * **alpha** (paper Eq. 2, ``F = alpha q``): charge at the electrodes makes a bending moment
-  per unit length of wall ``M = alpha0 t h_pl sigma_q`` (Chen-Tan coupling, ipmc-notes §5.3,
+  in the wall's section ``M = alpha0 t h_pl sigma_q`` (Chen-Tan coupling, ipmc-notes §5.3,
   ``sigma_q`` the areal charge, ``h_pl`` the plated height, ``t`` the wall), i.e. an imposed
   curvature ``kappa0 = M / (E I)`` on the plated stretches of the ring. The ring's free
   extension under it follows from the unit-load theorem (:mod:`ipmcfab.estimate.ring`), and
   the equivalent force between the nodes is ``F = k * extension``, so ``alpha = k ext / q``.
   A uniform curvature change cannot extend a closed ring (the unit-load moment has zero mean
   over the ring), so pairs on stretches of opposite unit-load moment must be driven with
-  opposite polarity: each pair is given the polarity that extends the ring (exterior anode
-  flattens the wall it covers, per the paper's polarity convention).
+  opposite polarity: each pair is given the polarity that extends the ring. Exterior anode
+  makes the interior (cathode) side swell, which flattens the wall it covers; flattening the
+  ends of the minor axis lengthens the major one, so those pairs extend the ring with the
+  exterior as anode, as the paper's convention says, and the pairs on the major-axis ends
+  are driven the other way. The charge spreads evenly over the overlap area (pairs in
+  parallel, low frequency); rigid end blocks do not bend.
 """
 
 from __future__ import annotations
