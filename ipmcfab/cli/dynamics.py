@@ -172,6 +172,8 @@ def identify_frequency_command(
     """Fit effective mass and damping to a frequency response, stiffness given (Fig. 5b2)."""
     if input_kind not in ("force", "voltage"):
         raise SpecError(f"--input must be 'force' or 'voltage', got {input_kind!r}")
+    if input_kind == "voltage" and rc_s is None:
+        raise SpecError("--input voltage: give the actuator's RC with --rc-s (from identify step)")
     magnitude = magnitude_column or (
         "magnitude_m_per_n" if input_kind == "force" else "magnitude_m_per_v"
     )

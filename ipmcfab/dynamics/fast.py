@@ -81,7 +81,7 @@ def phi_functions(z: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, Fl
     """``exp(z)`` and ``phi1 = (e^z - 1)/z``, ``phi2 = (phi1 - 1)/z``, ``phi3 = (phi2 - 1/2)/z``.
 
     The recurrences lose about ``eps / z^2`` and are used for |z| >= 0.05; below, the Taylor
-    series ``phi_k = sum_j z^j / (j + k)!`` to z^4 (truncation below 1e-9).
+    series ``phi_k = sum_j z^j / (j + k)!`` to z^5 (truncation below 1e-11).
     """
     z = np.asarray(z, dtype=float)
     small = np.abs(z) < 0.05
@@ -92,9 +92,13 @@ def phi_functions(z: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, Fl
     phi3 = (phi2 - 0.5) / zs
     if np.any(small):
         zz = z[small]
-        phi1[small] = 1 + zz * (1 / 2 + zz * (1 / 6 + zz * (1 / 24 + zz / 120)))
-        phi2[small] = 1 / 2 + zz * (1 / 6 + zz * (1 / 24 + zz * (1 / 120 + zz / 720)))
-        phi3[small] = 1 / 6 + zz * (1 / 24 + zz * (1 / 120 + zz * (1 / 720 + zz / 5040)))
+        phi1[small] = 1 + zz * (1 / 2 + zz * (1 / 6 + zz * (1 / 24 + zz * (1 / 120 + zz / 720))))
+        phi2[small] = 1 / 2 + zz * (
+            1 / 6 + zz * (1 / 24 + zz * (1 / 120 + zz * (1 / 720 + zz / 5040)))
+        )
+        phi3[small] = 1 / 6 + zz * (
+            1 / 24 + zz * (1 / 120 + zz * (1 / 720 + zz * (1 / 5040 + zz / 40320)))
+        )
     return np.exp(z), phi1, phi2, phi3
 
 
@@ -213,7 +217,7 @@ def _chunk(
     accel = -a * velocity + u0
     damper = chain_laplacian(model.damping_n_s_per_m) @ shape  # (B d0')_j = damper[j] @ e0'
     ext1_rate = []
-    ext1_end = np.zeros((n_b, a.shape[1]))
+    ext1_all = []
     cumulative: FloatArray = np.zeros_like(a)
     for j in range(n_b):
         load_j = (
@@ -224,19 +228,17 @@ def _chunk(
         cumulative = cumulative + load_j
         ext1 = cumulative / model.stiffness_n_per_m[j]
         ext1_rate.append(np.gradient(ext1, step_s, axis=0))
-        ext1_end[j] = ext1[-1]
+        ext1_all.append(ext1)
     h1 = sum(friction[j] * sum(shape[j, i] * ext1_rate[i] for i in range(n_b)) for j in range(n))
     velocity, centre = _rigid_mode(phis, u0 - h1 / total_mass, step_s)
+    ext1_end = np.array([e[-1] for e in ext1_all])
     ext_end = np.array([gain[i] * charge(i)[-1] for i in range(n_b)]) + ext1_end  # (n_b, g)
     mean_internal_end = shape.mean(axis=0) @ ext_end
     speed = (centre[-1] + mean_internal_end) / time_s[-1] * _M_S_TO_CM_MIN
     if not keep:
         return _Chunk(speed, np.empty((0,)), np.empty((0,)))
     charges = np.stack([charge(k) for k in range(model.n_actuators)], axis=-1)  # (n_t, g, n_a)
-    ext1_all = np.stack(
-        [np.cumsum(np.asarray(r) * step_s, axis=0) for r in ext1_rate], axis=-1
-    )  # approximate e1(t) from its rate, exact enough for plotting
-    extension = charges[..., :n_b] * gain + ext1_all
+    extension = charges[..., :n_b] * gain + np.stack(ext1_all, axis=-1)
     position = centre[..., None] + extension @ shape.T  # (n_t, g, n)
     return _Chunk(speed, position.transpose(1, 0, 2), charges.transpose(1, 0, 2))
 

@@ -1,0 +1,74 @@
+"""`ipmcfab simulate`: speeds, JSON, the Fig. 8 plot, and one-line errors."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from ipmcfab.cli import app
+
+runner = CliRunner()
+
+
+def test_paper_gait_prints_paper_speed() -> None:
+    result = runner.invoke(app, ["simulate", "crawler-lbbl", "--phases", "0,0,270,90"])
+    assert result.exit_code == 0, result.stderr
+    assert "speed: 2.900 cm/min (fast simulator)" in result.stdout
+    assert "body 1 0, body 2 0, leg 1 270, leg 2 90" in result.stdout
+
+
+def test_json_and_options() -> None:
+    result = runner.invoke(
+        app,
+        ["simulate", "LBLBL", "--phases", "0,30,270,0,110", "--duration-s", "30",
+         "--amplitude-v", "2", "--frequency-hz", "0.1", "--json"],
+    )  # fmt: skip
+    assert result.exit_code == 0, result.stderr
+    data = json.loads(result.stdout)
+    assert data["chain"] == "LBLBL" and data["duration_s"] == 30.0
+    assert data["amplitude_v"] == 2.0 and data["frequency_hz"] == 0.1
+    assert list(data["phases_deg"]) == ["body 1", "body 2", "leg 1", "leg 2", "leg 3"]
+    assert isinstance(data["speed_cm_min"], float)
+
+
+def test_plot_is_written(tmp_path: Path) -> None:
+    out = tmp_path / "fig8.png"
+    result = runner.invoke(app, ["simulate", "LBBL", "--phases", "0,0,270,90", "--plot", str(out)])
+    assert result.exit_code == 0, result.stderr
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "speed: 2.900 cm/min" in result.stdout
+
+
+@pytest.mark.parametrize(
+    ("args", "fragment"),
+    [
+        (["LXBL", "--phases", "0,0,0"], "unknown module letter"),
+        (["LLBL", "--phases", "0,0,0,0"], "adjacent"),
+        (["LBBL", "--phases", "0,0,270"], "needs 4 phases"),
+        (["LBBL", "--phases", "0,x,270,90"], "comma-separated numbers"),
+        (["LBBL", "--phases", "0,0,270,90", "--amplitude-v", "-3"], "positive"),
+        (["LBBL", "--phases", "0,0,270,90", "--duration-s", "0"], "duration_s"),
+        (["LBBL", "--phases", "0,0,270,90", "--method", "euler"], "--method"),
+        (["gripper", "--phases", "0"], "not a robot spec"),
+        (["LBBL", "--phases", "0,0,270,90", "--plot", "out.jpg"], "PNG"),
+    ],
+)
+def test_bad_input_is_one_line_exit_2(args: list[str], fragment: str) -> None:
+    result = runner.invoke(app, ["simulate", *args])
+    assert result.exit_code == 2
+    assert fragment in result.stderr
+    assert result.stderr.startswith("error: ") and result.stderr.count("\n") == 1
+    assert "Traceback" not in result.stderr
+
+
+def test_robot_spec_with_non_positive_parameter_is_refused(tmp_path: Path) -> None:
+    table = tmp_path / "table.toml"
+    table.write_text("[body-one]\nresistance_ohm = 140\ncapacitance_mf = -16\n")
+    spec = tmp_path / "robot.toml"
+    spec.write_text('kind = "robot"\nname = "r"\nchain = "LBBL"\nmodule_gap_mm = -1\n')
+    result = runner.invoke(app, ["simulate", str(spec), "--phases", "0,0,270,90"])
+    assert result.exit_code == 2
+    assert "module_gap_mm" in result.stderr and result.stderr.count("\n") == 1

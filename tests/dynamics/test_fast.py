@@ -1,0 +1,70 @@
+"""The fast slow-manifold simulator against the full-order reference (ipmcfab/dynamics/fast.py).
+
+The 50-random-gait comparison per chain runs in ``benchmarks/dynamics.py`` (about a minute of
+Radau); here a few gaits per chain keep the suite within its time budget.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ipmcfab.dynamics.calibration import PAPER_LBBL_PHASES_DEG, PAPER_LBLBL_PHASES_DEG
+from ipmcfab.dynamics.chain import model_for_robot
+from ipmcfab.dynamics.fast import phi_functions, simulate_fast
+from ipmcfab.dynamics.reference import simulate_reference
+
+
+@pytest.mark.parametrize(
+    ("chain", "paper_gait"), [("LBBL", PAPER_LBBL_PHASES_DEG), ("LBLBL", PAPER_LBLBL_PHASES_DEG)]
+)
+def test_fast_agrees_with_reference(chain: str, paper_gait: tuple[float, ...]) -> None:
+    model = model_for_robot(chain)
+    rng = np.random.default_rng(7)
+    phases = np.vstack([paper_gait, rng.uniform(0, 360, (2, model.n_actuators))])
+    fast = simulate_fast(model, phases).speed_cm_min
+    reference = np.array([simulate_reference(model, p, rtol=1e-7).speed_cm_min for p in phases])
+    np.testing.assert_allclose(fast, reference, rtol=0.01)
+    # Much tighter in fact; the loose bound is the issue's requirement.
+    assert np.max(np.abs(fast - reference)) < 1e-3 * np.max(np.abs(reference))
+
+
+def test_batch_equals_single_runs_and_amplitude_forms() -> None:
+    model = model_for_robot("LBBL")
+    rng = np.random.default_rng(3)
+    phases = rng.uniform(0, 360, (5, 4))
+    amps = rng.uniform(1, 3, (5, 4))
+    batch = simulate_fast(model, phases, amps).speed_cm_min
+    single = [simulate_fast(model, p, a).speed_cm_min[0] for p, a in zip(phases, amps, strict=True)]
+    np.testing.assert_allclose(batch, single, rtol=1e-12)
+    per_actuator = simulate_fast(model, phases, np.full(4, 2.0)).speed_cm_min
+    scalar = simulate_fast(model, phases, 2.0).speed_cm_min
+    np.testing.assert_allclose(per_actuator, scalar, rtol=1e-12)
+
+
+def test_speed_is_linear_in_alpha() -> None:
+    base = model_for_robot("LBBL", alpha_n_per_c=1.0)
+    gait = np.array(PAPER_LBBL_PHASES_DEG)
+    one = simulate_fast(base, gait).speed_cm_min[0]
+    three = simulate_fast(base.with_alpha(3.0), gait).speed_cm_min[0]
+    assert abs(three / one - 3.0) < 1e-9
+
+
+def test_trajectory_follows_the_reference() -> None:
+    model = model_for_robot("LBBL")
+    gait = np.array(PAPER_LBBL_PHASES_DEG)
+    fast = simulate_fast(model, gait, trajectories=True)
+    ref = simulate_reference(model, gait, time_s=fast.time_s[::20], rtol=1e-8)
+    stroke = np.abs(ref.position_m).max()
+    assert np.abs(fast.position_m[0, ::20] - ref.position_m).max() < 2e-3 * stroke
+    np.testing.assert_allclose(fast.charge_c[0, ::20], ref.charge_c, atol=1e-6)
+
+
+def test_phi_functions_are_continuous_and_exact() -> None:
+    z = np.array([-0.0499999, -0.0500001, -0.3, -2.0])
+    e, p1, p2, p3 = phi_functions(z)
+    np.testing.assert_allclose(e, np.exp(z))
+    np.testing.assert_allclose(p1, np.expm1(z) / z, rtol=1e-10)
+    np.testing.assert_allclose(p2, (np.expm1(z) - z) / z**2, rtol=1e-9)
+    np.testing.assert_allclose(p3, (np.expm1(z) - z - z**2 / 2) / z**3, rtol=1e-7)
+    assert abs(p3[0] - p3[1]) < 1e-8
