@@ -1,3 +1,79 @@
-"""`ipmcfab` commands: protocol."""
+"""`ipmcfab protocol`: the wet protocol (hydrolysis, plating, segmentation) of a part or robot."""
 
 from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from ipmcfab.cli.app import app, fail, print_json, progress_bar
+from ipmcfab.io import atomic_write_text
+from ipmcfab.process.job import drawings, protocol_job
+
+__all__ = ["protocol"]
+
+
+@app.command()
+def protocol(
+    source: str = typer.Argument(..., help="Shape or robot preset, spec file (.toml) or mesh."),
+    temperature_c: float = typer.Option(75.0, "--temperature-c", help="Hydrolysis bath (C)."),
+    bath_ml: float = typer.Option(
+        None, "--bath-ml", help="Volume of each bath (mL); default from the bounding boxes."
+    ),
+    cycles: int = typer.Option(None, "--cycles", help="Pt soak + reduction cycles (default 3)."),
+    out: str = typer.Option(None, "-o", "--out", help="Write the Markdown protocol here."),
+    as_json: bool = typer.Option(False, "--json", help="Print the protocol as one JSON object."),
+    model: str = typer.Option(None, "--model", help="Hydrolysis model: linear or parabolic."),
+    acid: str = typer.Option(None, "--acid", help="Exchange acid: nitric or sulfuric."),
+    develop: bool = typer.Option(False, "--develop", help="Add electroless developing."),
+    pt_price: float = typer.Option(None, "--pt-price-usd-per-g", help="Platinum price (USD/g)."),
+    material: str = typer.Option("xr-resin", "--material", help="Material name or file."),
+    recipe: str = typer.Option("carrico2019", "--recipe", help="Chemistry recipe name or file."),
+    printer: str = typer.Option("ipmc-printer", "--printer", help="Printer (filament size)."),
+    gcode: str = typer.Option(None, "--gcode", help="G-code of the part(s): filament length."),
+    regions: str = typer.Option(None, "--regions", help="For a mesh: region -> faces JSON."),
+    svg: str = typer.Option(None, "--svg", help="Write the unrolled actuator drawing here."),
+    set_: list[str] = typer.Option([], "--set", help="Override a shape field: key=value."),
+    recipe_set: list[str] = typer.Option(
+        [], "--recipe-set", help="Override a recipe field: plating.cycles=2."
+    ),
+) -> None:
+    """Plan hydrolysis, plating and segmentation with times, amounts, checks and safety."""
+    if out is not None and Path(out).is_dir():
+        fail(f"-o {out}: is a folder; give a file name such as protocol.md")
+    with progress_bar("protocol", enabled=not as_json) as progress:
+        plan = protocol_job(
+            source,
+            set_,
+            regions,
+            material,
+            recipe,
+            recipe_set,
+            printer,
+            gcode,
+            temperature_c,
+            bath_ml,
+            cycles,
+            model,
+            acid,
+            develop,
+            pt_price,
+            progress,
+        )
+    pictures = drawings(plan) if svg is not None else {}
+    text = plan.to_markdown()
+    if out is not None:
+        atomic_write_text(out, text)
+    for i, (name, picture) in enumerate(pictures.items()):
+        target = Path(svg) if i == 0 else Path(svg).with_name(f"{Path(svg).stem}-{name}.svg")
+        atomic_write_text(target, picture)
+    if as_json:
+        print_json(plan.to_dict())
+    elif out is None:
+        typer.echo(text, nl=False)
+    else:
+        typer.echo(
+            f"{plan.name}: {len(plan.steps)} steps, {plan.total_min:.1f} min wall-clock, "
+            f"{plan.hands_on_min:.1f} min hands-on; hydrolysis {plan.hydrolysis.total_min:.1f} min "
+            f"for {plan.hydrolysis.depth_um:.0f} um -> {out}"
+        )

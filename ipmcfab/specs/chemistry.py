@@ -20,6 +20,7 @@ __all__ = [
     "PlatingRecipe",
     "SegmentationRecipe",
     "FilamentRecipe",
+    "ProtocolRecipe",
     "ChemistryRecipe",
     "load_chemistry_recipe",
 ]
@@ -86,6 +87,7 @@ class HydrolysisRecipe(Provenanced):
         gt=0, le=50, description="Methylene-blue staining solution (g/L)."
     )
     stain_min: float = Field(gt=0, le=600, description="Staining time of the check coupon (min).")
+    stain_ml: float = Field(gt=0, le=10000, description="Staining solution for the coupon (mL).")
     setup_hands_on_min: float = Field(
         ge=0, le=600, description="Hands-on time to weigh, mix and heat the bath (min)."
     )
@@ -94,9 +96,7 @@ class HydrolysisRecipe(Provenanced):
     def _composition_and_window(self) -> HydrolysisRecipe:
         total = self.koh_wt_pct + self.dmso_wt_pct + self.water_wt_pct
         if abs(total - 100.0) > 1e-6:
-            raise ValueError(
-                f"koh_wt_pct + dmso_wt_pct + water_wt_pct must be 100, got {total:g}"
-            )
+            raise ValueError(f"koh_wt_pct + dmso_wt_pct + water_wt_pct must be 100, got {total:g}")
         if not self.min_temperature_c < self.max_temperature_c:
             raise ValueError("min_temperature_c must be below max_temperature_c")
         return self
@@ -197,6 +197,25 @@ class FilamentRecipe(Provenanced):
         return self
 
 
+class ProtocolRecipe(Provenanced):
+    """Hands-on time of the bench work (for the protocol's timeline)."""
+
+    transfer_hands_on_min: float = Field(
+        ge=0, le=120, description="Moving the part between baths (min)."
+    )
+    mix_hands_on_min: float = Field(ge=0, le=240, description="Making up a plating bath (min).")
+    addition_hands_on_min: float = Field(
+        ge=0, le=60, description="One addition of reducing agent (min)."
+    )
+    check_hands_on_min: float = Field(ge=0, le=240, description="A check between steps (min).")
+    scribe_speed_mm_per_min: float = Field(
+        gt=0, le=1000, description="Careful scribing speed along a cut (mm/min)."
+    )
+    mask_mm2_per_min: float = Field(
+        gt=0, le=10000, description="Abrading or masking unplated faces (mm^2/min)."
+    )
+
+
 class ChemistryRecipe(Spec):
     """One file of ``recipes/chemistry/``: every stage of the wet work after printing."""
 
@@ -206,6 +225,7 @@ class ChemistryRecipe(Spec):
     plating: PlatingRecipe
     segmentation: SegmentationRecipe
     filament: FilamentRecipe
+    protocol: ProtocolRecipe
 
 
 def load_chemistry_recipe(

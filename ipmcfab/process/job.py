@@ -1,0 +1,92 @@
+"""One call from command-line arguments to a planned protocol (what ``ipmcfab protocol`` runs)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+from ipmcfab.errors import ProcessError
+from ipmcfab.geometry.inputs import load_face_groups, load_input
+from ipmcfab.geometry.part import Part
+from ipmcfab.process.protocol import Protocol, plan_protocol
+from ipmcfab.process.unroll import unrolled_svg
+from ipmcfab.progress import ProgressCallback
+from ipmcfab.slicer.analysis import analyze_gcode
+from ipmcfab.specs.chemistry import load_chemistry_recipe
+from ipmcfab.specs.materials import load_material
+from ipmcfab.specs.printer import load_printer
+
+__all__ = ["protocol_job", "drawings"]
+
+
+def protocol_job(
+    source: str,
+    overrides: Sequence[str] = (),
+    regions: str | None = None,
+    material: str = "xr-resin",
+    recipe: str = "carrico2019",
+    recipe_overrides: Sequence[str] = (),
+    printer: str = "ipmc-printer",
+    gcode: str | None = None,
+    temperature_c: float = 75.0,
+    bath_ml: float | None = None,
+    cycles: int | None = None,
+    model: str | None = None,
+    acid: str | None = None,
+    develop: bool = False,
+    pt_price_usd_per_g: float | None = None,
+    progress: ProgressCallback | None = None,
+) -> Protocol:
+    """Load the input, material, recipe and printer by name and plan the protocol.
+
+    source : preset, spec file or mesh (see :func:`ipmcfab.geometry.load_input`).
+    overrides : ``key=value`` on the shape/robot spec; recipe_overrides on the recipe
+    (``plating.salt_concentration_mol_per_l=0.003``). regions : face-groups JSON of a mesh.
+    gcode : a G-code file of the part(s), for the filament length. Others: see
+    :func:`~ipmcfab.process.protocol.plan_protocol`.
+    """
+    groups = load_face_groups(regions) if regions else None
+    item = load_input(source, overrides, groups)
+    mat = load_material(material)
+    rec = load_chemistry_recipe(recipe, tuple(recipe_overrides))
+    diameter = load_printer(printer).filament_diameter_mm
+    gcode_mm3 = None
+    if gcode is not None:
+        path = Path(gcode)
+        try:
+            text = path.read_text(encoding="utf-8", errors="replace")
+        except OSError as exc:
+            raise ProcessError(f"{path}: cannot read the G-code: {exc}") from exc
+        gcode_mm3 = analyze_gcode(text, diameter, mat.printing.density_g_cm3).filament_mm3
+    return plan_protocol(
+        item,
+        mat,
+        rec,
+        temperature_c=temperature_c,
+        bath_ml=bath_ml,
+        cycles=cycles,
+        model=model,
+        acid=acid,
+        develop=develop,
+        pt_price_usd_per_g=pt_price_usd_per_g,
+        filament_diameter_mm=diameter,
+        gcode_part_mm3=gcode_mm3,
+        progress=progress,
+    )
+
+
+def drawings(protocol: Protocol) -> dict[str, str]:
+    """Unrolled SVG of every linear actuator in the protocol, by part name.
+
+    Raises ProcessError when there is none (a mesh, a gripper) or it has no electrode pairs.
+    """
+    out = {}
+    for plan in protocol.parts:
+        part: Part = plan.part
+        if part.kind == "linear_actuator":
+            out[part.name] = unrolled_svg(part, plan.segmentation)
+    if not out:
+        raise ProcessError(
+            "--svg: the unrolled drawing is made for linear actuators; this input has none"
+        )
+    return out

@@ -1,0 +1,316 @@
+"""The bench steps of the wet work, from the computed amounts, in order.
+
+Each builder returns :class:`Step` values without start times; :func:`number_steps` adds the
+numbers and the cumulative start offsets. Safety notes are written once here and reused.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+from ipmcfab.process.hydrolysis import Bath, Conversion, HydrolysisTime
+from ipmcfab.process.plating import PlatingPlan
+from ipmcfab.process.segmentation import Segmentation
+from ipmcfab.specs.chemistry import ChemistryRecipe
+
+__all__ = [
+    "Reagent",
+    "Step",
+    "SAFETY",
+    "hydrolysis_steps",
+    "plating_steps",
+    "finishing_steps",
+    "number_steps",
+]
+
+SAFETY = {
+    "koh": "Hot KOH/DMSO: corrosive and at 75 C; DMSO carries dissolved chemicals through skin. "
+    "Nitrile gloves (change when splashed), goggles, lab coat; dissolve KOH slowly, it heats.",
+    "nitric": "Nitric acid: corrosive oxidiser with toxic fumes; work in a fume hood, add acid "
+    "to water, and never let it meet DMSO or other organics (rinse the part first).",
+    "nabh4": "NaBH4 gives hydrogen: flammable gas, no flames or sparks, an open vessel in a "
+    "fume hood; never cap it. Make the solution fresh; it reacts with acids violently.",
+    "pt": "Platinum ammine salts are sensitisers: gloves, no dust; collect all Pt waste for "
+    "recovery.",
+    "hydrazine": "Hydrazine and hydroxylamine are toxic and suspected carcinogens: fume hood, "
+    "gloves, separate waste.",
+    "blade": "Scribing: cut away from the hands on a fixed part; Pt dust is collected, not blown.",
+}
+
+
+@dataclass(frozen=True)
+class Reagent:
+    """A reagent of a step: name, amount and unit, and a note (how to make it up)."""
+
+    name: str
+    amount: float
+    unit: str
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class Step:
+    """One step of the protocol.
+
+    number : 1-based (0 until numbered). stage : "hydrolysis", "plating", "segmentation".
+    duration_min : wall-clock time. hands_on_min : attended time within it.
+    temperature_c : bath temperature (None for a bench step). start_min : offset of its start
+    from the protocol start (set by :func:`number_steps`). reagents : what goes in.
+    instructions : what to do. check : what to check before the next step. safety : notes.
+    schedule : timed additions within the step, (minute, text).
+    """
+
+    title: str
+    stage: str
+    duration_min: float
+    hands_on_min: float
+    temperature_c: float | None
+    reagents: tuple[Reagent, ...]
+    instructions: str
+    check: str = ""
+    safety: tuple[str, ...] = ()
+    schedule: tuple[tuple[float, str], ...] = ()
+    number: int = 0
+    start_min: float = 0.0
+
+
+def hydrolysis_steps(
+    recipe: ChemistryRecipe,
+    time: HydrolysisTime,
+    bath: Bath,
+    conv: Conversion,
+    deepest: str,
+) -> list[Step]:
+    """Bath preparation, hydrolysis, rinses, staining check."""
+    hy, pr = recipe.hydrolysis, recipe.protocol
+    steps = [
+        Step(
+            "Make up and heat the hydrolysis bath",
+            "hydrolysis",
+            hy.setup_hands_on_min,
+            hy.setup_hands_on_min,
+            time.temperature_c,
+            (
+                Reagent("deionized water", bath.water_ml, "mL", f"{bath.water_g:.1f} g"),
+                Reagent(
+                    "KOH pellets",
+                    bath.koh_pellets_g,
+                    "g",
+                    f"{hy.koh_pellet_assay_pct:g} % assay = {bath.koh_g:.1f} g KOH",
+                ),
+                Reagent("DMSO", bath.dmso_ml, "mL", f"{bath.dmso_g:.1f} g"),
+            ),
+            f"Dissolve the KOH in the water, then add the DMSO: {bath.volume_ml:.0f} mL, "
+            f"{bath.mass_g:.1f} g of {hy.koh_wt_pct:g}/{hy.dmso_wt_pct:g}/{hy.water_wt_pct:g} "
+            f"wt% KOH/DMSO/water (volume from the {bath.volume_basis}). Cover and heat to "
+            f"{time.temperature_c:g} C.",
+            f"bath at {time.temperature_c:g} C +/- 2 C",
+            (SAFETY["koh"],),
+        ),
+        Step(
+            "Hydrolyse (functionalize)",
+            "hydrolysis",
+            time.total_min,
+            pr.transfer_hands_on_min,
+            time.temperature_c,
+            (),
+            f"Immerse the part(s) fully, covered, for {time.total_min:.1f} min "
+            f"({time.reaction_min:.1f} min for {time.depth_um:.0f} um + {time.dwell_min:g} min "
+            f"dwell). Deepest point: {deepest}. Model: {time.description}.",
+            "",
+            (SAFETY["koh"],),
+        ),
+    ]
+    for i in range(hy.rinse_count):
+        steps.append(
+            Step(
+                f"Rinse {i + 1} of {hy.rinse_count} in deionized water",
+                "hydrolysis",
+                hy.rinse_min,
+                pr.transfer_hands_on_min,
+                hy.rinse_temperature_c,
+                (Reagent("deionized water", bath.volume_ml, "mL"),),
+                "Move the part to fresh deionized water (same volume as the bath).",
+            )
+        )
+    steps.append(
+        Step(
+            "Check conversion: methylene blue and dry mass",
+            "hydrolysis",
+            hy.stain_min + pr.check_hands_on_min,
+            pr.check_hands_on_min,
+            None,
+            (
+                Reagent(
+                    "methylene blue",
+                    hy.stain_methylene_blue_g_per_l * hy.stain_ml / 1000.0,
+                    "g",
+                    f"in {hy.stain_ml:g} mL water ({hy.stain_methylene_blue_g_per_l:g} g/L)",
+                ),
+            ),
+            f"Stain a cut sliver or a coupon printed beside the part for {hy.stain_min:g} min; "
+            "only converted (ionomeric) material dyes.",
+            f"the cut face is blue through its whole section; dry mass up by "
+            f"{conv.dry_mass_gain_g:.3f} g ({conv.dry_mass_gain_pct:.1f} %) if weighed dry "
+            "before and after. If not, return to the bath.",
+        )
+    )
+    return steps
+
+
+def plating_steps(recipe: ChemistryRecipe, plan: PlatingPlan, soak_temp_c: float) -> list[Step]:
+    """Acid exchange, rinse, then cycles of soak, reduction and rinse, and optional develop."""
+    pl, pr = recipe.plating, recipe.protocol
+    v = plan.bath_ml
+    steps = [
+        Step(
+            f"Acid exchange in {plan.acid_wt_pct:g} wt% {plan.acid} acid",
+            "plating",
+            pl.acid_min,
+            pr.mix_hands_on_min + pr.transfer_hands_on_min,
+            pl.acid_temperature_c,
+            (Reagent(f"{plan.acid_wt_pct:g} wt% {plan.acid} acid", v, "mL"),),
+            "K+ -> H+ before any change of the counter-ion (paper, Methods).",
+            "",
+            (SAFETY["nitric"],),
+        ),
+        Step(
+            "Rinse in deionized water",
+            "plating",
+            pl.rinse_min,
+            pr.transfer_hands_on_min,
+            pl.rinse_temperature_c,
+            (Reagent("deionized water", v, "mL"),),
+            "Rinse off the acid.",
+        ),
+    ]
+    for c in range(1, plan.cycles + 1):
+        schedule = tuple(
+            (
+                a.at_min,
+                f"add {a.solution_ml:.2f} mL {a.reagent} ({a.active_g:.3f} g NaBH4), "
+                f"bath at {a.temperature_c:.0f} C",
+            )
+            for a in plan.reduction
+        )
+        steps += [
+            Step(
+                f"Cycle {c}/{plan.cycles}: platinum salt soak",
+                "plating",
+                pl.soak_min,
+                pr.mix_hands_on_min + pr.transfer_hands_on_min,
+                soak_temp_c,
+                (
+                    Reagent(
+                        "tetraammineplatinum(II) chloride monohydrate",
+                        plan.salt_g_per_cycle,
+                        "g",
+                        f"{pl.salt_concentration_mol_per_l:g} M = {plan.salt_g_per_l:.1f} g/L; "
+                        f"{plan.pt_g_per_cycle:.3f} g Pt",
+                    ),
+                    Reagent("deionized water", v, "mL"),
+                ),
+                f"Soak {pl.soak_min:g} min (paper: {pl.soak_range_min[0]:g}-"
+                f"{pl.soak_range_min[1]:g} min). The part can take up at most "
+                f"{plan.surface_capacity_pt_g * 1e3:.1f} mg Pt in its surface layer "
+                f"({plan.capacity_pt_g * 1e3:.1f} mg over its whole ion-exchange capacity).",
+                "",
+                (SAFETY["pt"],),
+            ),
+            Step(
+                f"Cycle {c}/{plan.cycles}: reduce with NaBH4",
+                "plating",
+                pl.reduction_min,
+                pr.transfer_hands_on_min + pr.addition_hands_on_min * len(plan.reduction),
+                pl.reduction_start_temperature_c,
+                (
+                    Reagent("deionized water", v, "mL", "stirred"),
+                    Reagent(
+                        f"NaBH4 solution {pl.nabh4_solution_wt_pct:g} wt%",
+                        sum(a.solution_ml for a in plan.reduction),
+                        "mL",
+                        f"{plan.nabh4_g_per_cycle:.3f} g NaBH4 in {len(plan.reduction)} "
+                        f"additions; stoichiometric need {plan.nabh4_needed_g * 1e3:.2f} mg",
+                    ),
+                ),
+                f"Ramp {pl.reduction_start_temperature_c:g} -> "
+                f"{pl.reduction_end_temperature_c:g} C over {pl.reduction_min:g} min, adding "
+                f"NaBH4 every {pl.nabh4_interval_min:g} min.",
+                "the surface turns grey-black (Pt)",
+                (SAFETY["nabh4"],),
+                schedule,
+            ),
+            Step(
+                f"Cycle {c}/{plan.cycles}: rinse in deionized water",
+                "plating",
+                pl.rinse_min,
+                pr.transfer_hands_on_min + pr.check_hands_on_min,
+                pl.rinse_temperature_c,
+                (Reagent("deionized water", v, "mL"),),
+                "Rinse, then measure the surface resistance between two points 10 mm apart.",
+                "the resistance falls from cycle to cycle",
+            ),
+        ]
+    if plan.develop:
+        schedule = tuple(
+            (a.at_min, f"add {a.solution_ml:.2f} mL {a.reagent}, bath at {a.temperature_c:.0f} C")
+            for a in plan.develop
+        )
+        steps.append(
+            Step(
+                "Optional: electroless developing (secondary plating)",
+                "plating",
+                pl.develop_min,
+                pr.mix_hands_on_min + pr.addition_hands_on_min * len(plan.develop),
+                pl.reduction_start_temperature_c,
+                (
+                    Reagent(
+                        "tetraammineplatinum(II) chloride monohydrate", plan.develop_salt_g, "g"
+                    ),
+                    Reagent("deionized water", v, "mL"),
+                ),
+                "Fresh Pt bath reduced slowly with hydroxylamine and hydrazine (Kim & "
+                "Shahinpoor 2003) to thicken the electrode and lower its surface resistance.",
+                "a sample of the bath boiled with NaBH4 stays clear (Pt used up)",
+                (SAFETY["hydrazine"], SAFETY["pt"]),
+                schedule,
+            )
+        )
+    return steps
+
+
+def finishing_steps(
+    recipe: ChemistryRecipe, segmentations: list[tuple[Segmentation, int]]
+) -> list[Step]:
+    """Scribe the cuts and clear the unplated faces; check the isolation."""
+    pr, sg = recipe.protocol, recipe.segmentation
+    cut_mm = sum(sum(c.length_mm for c in s.cuts) * n for s, n in segmentations)
+    mask_mm2 = sum(s.mask_area_mm2 * n for s, n in segmentations)
+    if cut_mm == 0 and mask_mm2 == 0:
+        return []
+    minutes = cut_mm / pr.scribe_speed_mm_per_min + mask_mm2 / pr.mask_mm2_per_min
+    n_cuts = sum(len(s.cuts) * n for s, n in segmentations)
+    return [
+        Step(
+            "Segment the electrodes",
+            "segmentation",
+            minutes,
+            minutes,
+            None,
+            (),
+            f"{sg.method.capitalize()} {n_cuts} cuts ({cut_mm:.0f} mm in all; widths in the "
+            f"cut table) and abrade or mask {mask_mm2:.0f} mm^2 of unplated faces (top, bottom, "
+            "pockets) so no Pt bridges the interior and exterior.",
+            f"every pair of separated regions reads above {sg.min_isolation_kohm:g} kOhm",
+            (SAFETY["blade"],),
+        )
+    ]
+
+
+def number_steps(steps: list[Step]) -> tuple[Step, ...]:
+    """Number the steps from 1 and give each its start offset (min) from the first."""
+    out, clock = [], 0.0
+    for i, step in enumerate(steps, start=1):
+        out.append(replace(step, number=i, start_min=clock))
+        clock += step.duration_min
+    return tuple(out)
