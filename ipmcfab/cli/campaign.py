@@ -255,22 +255,23 @@ def campaign_export(
     output: Path | None = typer.Option(None, "-o", "--output", help="Write to a file."),
 ) -> None:
     """Export the whole campaign (settings, trials, best gaits, drift)."""
-    import json
-
-    from ipmcfab.io import atomic_write_text
     from ipmcfab.learning.campaign import load_campaign
-    from ipmcfab.learning.campaign_report import campaign_json, summarize_campaign
+    from ipmcfab.learning.campaign_report import (
+        campaign_json,
+        summarize_campaign,
+        write_campaign_json,
+    )
 
     if not json_out:
         fail("campaign export needs --json (JSON is the only export format)")
     state = load_campaign(folder)
     _warn(state.problems)
-    data = campaign_json(summarize_campaign(state))
+    summary = summarize_campaign(state)
     if output is not None:
-        atomic_write_text(output, json.dumps(data, indent=2) + "\n")
+        write_campaign_json(summary, output)
         typer.echo(f"wrote {output}")
     else:
-        print_json(data)
+        print_json(campaign_json(summary))
 
 
 def _parse_roi(text: str) -> tuple[int, int, int, int]:

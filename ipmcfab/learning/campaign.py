@@ -181,4 +181,7 @@ def write_trial_waveforms(
         sample_rate_hz,
         names=config.actuators,
     )
-    return atomic_write_text(path, waveforms_csv(waves))
+    try:
+        return atomic_write_text(path, waveforms_csv(waves))
+    except OSError as exc:
+        raise CampaignError(f"{path}: cannot write the waveforms ({exc.strerror})") from None

@@ -9,6 +9,7 @@ same gait, so a ratio of 0.6 means that gait now runs at 60 % of the speed it fi
 from __future__ import annotations
 
 import io
+import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -16,7 +17,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ipmcfab.io import atomic_write_bytes
+from ipmcfab.errors import CampaignError
+from ipmcfab.io import atomic_write_bytes, atomic_write_text
 from ipmcfab.measure.trials import CampaignState, Direction, Suggestion, Trial
 
 __all__ = [
@@ -26,6 +28,7 @@ __all__ = [
     "summarize_campaign",
     "campaign_json",
     "plot_campaign",
+    "write_campaign_json",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -222,4 +225,16 @@ def plot_campaign(summary: CampaignSummary, path: str | Path) -> Path:
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=110)
     plt.close(fig)
-    return atomic_write_bytes(path, buffer.getvalue())
+    try:
+        return atomic_write_bytes(path, buffer.getvalue())
+    except OSError as exc:
+        raise CampaignError(f"{path}: cannot write the plot ({exc.strerror})") from None
+
+
+def write_campaign_json(summary: CampaignSummary, path: str | Path) -> Path:
+    """Write :func:`campaign_json` to ``path`` (indented, atomically)."""
+    text = json.dumps(campaign_json(summary), indent=2) + "\n"
+    try:
+        return atomic_write_text(path, text)
+    except OSError as exc:
+        raise CampaignError(f"{path}: cannot write the export ({exc.strerror})") from None

@@ -191,4 +191,7 @@ def write_positions_csv(path: str | Path, series: PositionSeries) -> Path:
     lines = ["time_s,x_mm,y_mm,n_features"]
     for t, (x, y), n in zip(series.time_s, series.position_mm, series.n_features, strict=True):
         lines.append(f"{t:.6f},{x:.4f},{y:.4f},{int(n)}")
-    return atomic_write_text(path, "\n".join(lines) + "\n")
+    try:
+        return atomic_write_text(path, "\n".join(lines) + "\n")
+    except OSError as exc:
+        raise DataError(f"{path}: cannot write the positions file ({exc.strerror})") from None

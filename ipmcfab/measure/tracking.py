@@ -153,6 +153,8 @@ def track_video(
         if not capture.isOpened() or not ok or frame is None:
             raise DataError(f"{path}: OpenCV cannot read this video (unknown codec or not a video)")
         file_fps = float(capture.get(cv2.CAP_PROP_FPS) or 0.0)
+        if fps is not None and not (np.isfinite(fps) and fps > 0):
+            raise DataError(f"--fps must be a positive number, got {fps}")
         rate = float(fps) if fps is not None else file_fps
         if not (np.isfinite(rate) and rate > 0):
             raise DataError(f"{path}: the video does not state its frame rate; pass --fps")

@@ -178,12 +178,15 @@ def new_campaign(folder: str | Path, config: CampaignConfig) -> CampaignState:
             f"{folder} already exists and is not an empty folder: choose a new campaign folder "
             "(a campaign is never overwritten)"
         )
-    folder.mkdir(parents=True, exist_ok=True)
     if not config.created_utc:
         config = config.model_copy(update={"created_utc": _now()})
     text = json.dumps(config.model_dump(mode="json"), indent=2, sort_keys=True) + "\n"
-    atomic_write_text(folder / CONFIG_NAME, text)
-    (folder / LOG_NAME).touch()
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(folder / CONFIG_NAME, text)
+        (folder / LOG_NAME).touch()
+    except OSError as exc:
+        raise CampaignError(f"{folder}: cannot create the campaign ({exc.strerror})") from None
     return load_campaign(folder)
 
 
