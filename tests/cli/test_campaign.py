@@ -98,6 +98,10 @@ def test_tour_new_suggest_record_status_export(tmp_path: Path) -> None:
         (["campaign", "record", "{d}/c", "--track", "{d}/none.csv"], "no such positions file"),
         (["campaign", "export", "{d}/c"], "--json"),
         (["campaign", "status", "{d}"], "not a campaign folder"),
+        (["campaign", "status", "{d}/c", "--plot", "{d}/c/campaign.json/s.png"], "cannot write"),
+        (["campaign", "export", "{d}/c", "--json", "-o", "{d}/c/log.jsonl/e.json"], "cannot write"),
+        (["campaign", "suggest", "{d}/c", "-o", "{d}/c/campaign.json/w.csv"], "cannot write"),
+        (["campaign", "new", "{d}/c/campaign.json/new", "--robot", "LBBL"], "cannot create"),
     ],
 )
 def test_bad_input_is_one_line_exit_2(tmp_path: Path, args: list[str], message: str) -> None:

@@ -66,11 +66,14 @@ def test_track_writes_positions_in_mm(tmp_path: Path) -> None:
         (["--roi", "1,2,3"], "--roi"),
         (["--roi", "0,0,500,10"], "does not fit"),
         (["--scale-mm-per-px", "0"], "scale"),
+        (["--fps", "-1"], "--fps"),
+        (["-o", "{d}/trial.avi/p.csv"], "cannot write"),
     ],
 )
 def test_track_bad_input(tmp_path: Path, extra: list[str], message: str) -> None:
     video = tmp_path / "trial.avi"
     write_video(video, n_frames=5)
+    extra = [e.format(d=tmp_path) for e in extra]
     result = runner.invoke(app, ["track", str(video), "-o", str(tmp_path / "p.csv"), *extra])
     assert result.exit_code == 2
     assert result.stderr.startswith("error: ") and message in result.stderr
