@@ -33,6 +33,7 @@ gaits (chunks of gaits, time loop of two multiply-adds per step); the reference 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -56,7 +57,7 @@ FloatArray = NDArray[np.float64]
 #: random gaits per chain: worst relative speed error 0.04 % at 0.05 s (0.12 % at 0.1 s).
 DEFAULT_STEP_S = 0.05
 #: Gaits simulated at once: small enough for the chunk's arrays to stay in cache.
-GAIT_CHUNK = 128
+GAIT_CHUNK = 512
 _M_S_TO_CM_MIN = 6000.0
 
 
@@ -128,15 +129,17 @@ def _rigid_mode(
     phis: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
     u: FloatArray,
     step_s: float,
+    centre: Literal["none", "end", "all"] = "all",
 ) -> tuple[FloatArray, FloatArray]:
     """Integrate ``V' = -a V + u`` from V = X = 0 on the grid.
 
     Args:
         phis: :func:`phi_functions` of ``-a dt`` on each step, each (n_t - 1, g).
         u: (n_t, g) forcing on the grid.
+        centre: return X on the whole grid, only X(T) (shape (1, g)), or nothing (empty).
 
     Returns:
-        V and X, both (n_t, g).
+        V (n_t, g) and X.
     """
     decay, phi1, phi2, phi3 = phis
     du = u[1:] - u[:-1]
@@ -148,11 +151,15 @@ def _rigid_mode(
     for k in range(u.shape[0] - 1):
         np.multiply(decay[k], velocity[k], out=velocity[k + 1])
         velocity[k + 1] += gain_v[k]
+    if centre == "none":
+        return velocity, np.empty((0, u.shape[1]))
     increments = step_s * phi1 * velocity[:-1] + step_s**2 * (phi2 * u[:-1] + phi3 * du)
-    centre = np.empty_like(u)
-    centre[0] = 0.0
-    np.cumsum(increments, axis=0, out=centre[1:])
-    return velocity, centre
+    if centre == "end":
+        return velocity, increments.sum(axis=0, keepdims=True)
+    position = np.empty_like(u)
+    position[0] = 0.0
+    np.cumsum(increments, axis=0, out=position[1:])
+    return velocity, position
 
 
 @dataclass(frozen=True)
@@ -193,7 +200,6 @@ def _chunk(
     gain = model.alpha_n_per_c / model.stiffness_n_per_m
     ext_rate = [gain[i] * current(i) for i in range(n_b)]
     shape = internal_displacement_matrix(model)  # d = shape @ e
-    d_rate = [sum(shape[j, i] * ext_rate[i] for i in range(n_b)) for j in range(n)]
     friction: list[FloatArray | float] = [float(c) for c in model.node_friction_n_s_per_m]
     open_frac, base = model.c_open_frac, model.node_friction_n_s_per_m
     for leg, node in enumerate(model.leg_nodes):
@@ -207,10 +213,11 @@ def _chunk(
         )
     total_mass = float(model.node_mass_kg.sum())
     a = sum(friction) / total_mass * np.ones_like(ext_rate[0])
-    h0 = sum(friction[j] * d_rate[j] for j in range(n))
-    u0 = -h0 / total_mass
+    # h = sum_j c_j d_j' = sum_i cw_i e_i' with cw_i = sum_j c_j shape[j, i].
+    cw = [sum(friction[j] * shape[j, i] for j in range(n)) for i in range(n_b)]
+    u0 = -sum(cw[i] * ext_rate[i] for i in range(n_b)) / total_mass
     phis = phi_functions(-0.5 * (a[1:] + a[:-1]) * step_s)
-    velocity, _ = _rigid_mode(phis, u0, step_s)
+    velocity, _ = _rigid_mode(phis, u0, step_s, "none")
     # First-order correction (next order in 1/k): the springs also carry the nodes' inertia,
     # friction and damping, K d1 = -(m X'' + c X' + (B + C) d0'); on a chain, body i's spring
     # carries the load summed over nodes 0..i, so e1_i = sum_{j <= i} load_j / k_i.
@@ -222,15 +229,15 @@ def _chunk(
     for j in range(n_b):
         load_j = (
             model.node_mass_kg[j] * accel
-            + friction[j] * (velocity + d_rate[j])
+            + friction[j] * (velocity + sum(shape[j, i] * ext_rate[i] for i in range(n_b)))
             + sum(damper[j, i] * ext_rate[i] for i in range(n_b))
         )
         cumulative = cumulative + load_j
         ext1 = cumulative / model.stiffness_n_per_m[j]
         ext1_rate.append(np.gradient(ext1, step_s, axis=0))
         ext1_all.append(ext1)
-    h1 = sum(friction[j] * sum(shape[j, i] * ext1_rate[i] for i in range(n_b)) for j in range(n))
-    velocity, centre = _rigid_mode(phis, u0 - h1 / total_mass, step_s)
+    h1 = sum(cw[i] * ext1_rate[i] for i in range(n_b))
+    velocity, centre = _rigid_mode(phis, u0 - h1 / total_mass, step_s, "all" if keep else "end")
     ext1_end = np.array([e[-1] for e in ext1_all])
     ext_end = np.array([gain[i] * charge(i)[-1] for i in range(n_b)]) + ext1_end  # (n_b, g)
     mean_internal_end = shape.mean(axis=0) @ ext_end
