@@ -78,8 +78,12 @@ def linear_actuator(spec: LinearActuatorSpec) -> Part:
     split_t = ellipse.param_of_polar_angle(a, b, np.radians(spec.split_angles_deg))
     outer_gaps = _gap_edges(spec, split_t, 0.0)
     inner_gaps = _gap_edges(spec, split_t, w)
+    # Vertices where the end blocks meet the outer face: the block face cuts it at a grazing
+    # angle, so a chord there would move the edge of the covered arc by far more than its sag.
+    cover_t = ellipse.cap_arc_param(a, b, a - w / 2, spec.block_width_mm / 2)
+    block_t = np.array([cover_t, -cover_t, math.pi - cover_t, math.pi + cover_t])
     # Uniform in the normal's angle: every facet turns by at most resolution_deg.
-    breaks_t = np.concatenate([outer_gaps.ravel(), inner_gaps.ravel()])
+    breaks_t = np.concatenate([outer_gaps.ravel(), inner_gaps.ravel(), block_t])
     breaks_nu = ellipse.normal_angle(a, b, breaks_t)
     nu = samples_with_breaks(0.0, 2 * math.pi, math.radians(spec.resolution_deg), breaks_nu, True)
     t = ellipse.param_of_normal_angle(a, b, nu)

@@ -30,6 +30,7 @@ def actuator_specs(draw: st.DrawFn) -> LinearActuatorSpec:
     height = draw(st.floats(1.0, 20.0))
     block_width = 2 * b * draw(st.floats(0.15, 0.6))
     block_length = draw(st.floats(1.0, 10.0))
+    splits = tuple(draw(st.floats(lo, lo + 50.0)) for lo in (20.0, 110.0, 200.0, 290.0))
     try:
         return spec(
             a_mm=a,
@@ -42,6 +43,7 @@ def actuator_specs(draw: st.DrawFn) -> LinearActuatorSpec:
             pocket_depth_mm=block_length * draw(st.floats(0.2, 0.8)),
             pocket_height_mm=height * draw(st.floats(0.2, 0.8)),
             electrode_gap_mm=min(1.0, 0.1 * b),
+            split_angles_deg=splits,
             resolution_deg=draw(st.sampled_from([2.0, 3.0, 4.0])),
         )
     except ValidationError:
@@ -69,6 +71,19 @@ def closed_form_volume(s: LinearActuatorSpec) -> float:
     return s.height_mm * (ring + 2 * block) - 2 * pocket
 
 
+def closed_form_plated_area(s: LinearActuatorSpec) -> float:
+    """Independent of the library: lateral faces minus 8 gaps minus what the blocks cover."""
+    a, b, t, h = s.a_mm, s.b_mm, s.wall_mm, s.height_mm
+    perimeter = 4 * a * ellipe(1 - (b / a) ** 2)
+    lateral = h * (2 * perimeter - 2 * math.pi * t)
+    # outer arc hidden by one block: |y| <= min(w/2, reach of the block face x = a - t/2)
+    y_cover = min(s.block_width_mm / 2, b * math.sqrt(1 - (1 - t / (2 * a)) ** 2))
+    tt = np.linspace(-math.asin(y_cover / b), math.asin(y_cover / b), 100_001)
+    xy = np.stack([a * np.cos(tt), b * np.sin(tt)], axis=1)
+    cover = float(np.linalg.norm(np.diff(xy, axis=0), axis=1).sum())
+    return lateral - 8 * s.electrode_gap_mm * h - 2 * cover * h
+
+
 @pytest.mark.slow
 @given(actuator_specs())
 def test_actuator_matches_closed_forms(s: LinearActuatorSpec) -> None:
@@ -82,6 +97,8 @@ def test_actuator_matches_closed_forms(s: LinearActuatorSpec) -> None:
     closed = part.info["exterior_area_mm2"] + part.info["interior_area_mm2"]
     for index, expected in enumerate(closed, start=1):
         assert part.region_area_mm2(index) == pytest.approx(expected, rel=1e-2)
+    assert sum(closed) == pytest.approx(closed_form_plated_area(s), rel=1e-6)
+    assert part.plated_area_mm2 == pytest.approx(closed_form_plated_area(s), rel=1e-2)
     faces = lateral_ring_faces(part)
     wall = face_thickness_mm(mesh, faces)
     assert np.all(np.abs(wall / s.wall_mm - 1) < 1e-2)
