@@ -83,8 +83,15 @@ def part_files(part: Part) -> dict[str, bytes]:
     return {
         f"{part.name}.stl": _as_bytes(part.mesh.export(file_type="stl")),
         f"{part.name}.regions.ply": _as_bytes(coloured.export(file_type="ply")),
-        f"{part.name}.regions.json": (json.dumps(regions_document(part), indent=1) + "\n").encode(),
+        f"{part.name}.regions.json": _regions_json(regions_document(part)).encode("utf-8"),
     }
+
+
+def _regions_json(doc: dict[str, Any]) -> str:
+    """The regions document with one region per line (face lists stay compact)."""
+    head = {k: v for k, v in doc.items() if k != "regions"}
+    lines = ",\n".join("  " + json.dumps(region) for region in doc["regions"])
+    return json.dumps(head)[:-1] + ', "regions": [\n' + lines + "\n]}\n"
 
 
 def _as_bytes(data: object) -> bytes:
