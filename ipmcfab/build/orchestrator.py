@@ -1,0 +1,224 @@
+"""``ipmcfab build``: every stage for a part or a robot, into one folder, with a report.
+
+The folder is built in a temporary directory beside the destination and renamed into place
+(:func:`ipmcfab.io.atomic_directory`): a bad input, or any failure in a stage, leaves no
+half-written folder and an earlier build untouched. The same input and seed give the same
+files: every stage is deterministic (the optimiser is seeded) and no file carries a date.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+from pathlib import Path
+
+from ipmcfab import __version__
+from ipmcfab.build.document import to_html, to_markdown
+from ipmcfab.build.parts import (
+    distinct_parts,
+    geometry_stage,
+    json_text,
+    protocol_stage,
+    slice_stage,
+    write_file,
+)
+from ipmcfab.build.report import report_blocks, summary_document
+from ipmcfab.build.results import BuildResult, PartBuild, RobotBuild
+from ipmcfab.build.robot import (
+    DEFAULT_EVALUATIONS,
+    ROBOT_FOLDER,
+    assembly_stage,
+    gait_stage,
+    parameter_stage,
+)
+from ipmcfab.build.timeline import build_timeline
+from ipmcfab.errors import SpecError
+from ipmcfab.geometry import MESH_SUFFIXES, Assembly, load_input
+from ipmcfab.io import atomic_directory
+from ipmcfab.progress import ProgressCallback, report
+from ipmcfab.resources import find_preset
+from ipmcfab.slicer import SliceSettings
+from ipmcfab.specs.chemistry import load_chemistry_recipe
+from ipmcfab.specs.materials import load_material
+from ipmcfab.specs.printer import load_printer
+
+__all__ = [
+    "DEFAULT_INPUT",
+    "MATERIAL",
+    "PRINTER",
+    "RECIPE",
+    "MARKER",
+    "build",
+    "stage_names",
+]
+
+#: What ``ipmcfab build`` builds without an argument: the paper's LBBL crawler (Fig. 3a2).
+DEFAULT_INPUT = "crawler-lbbl"
+#: The paper's material, printer and chemistry (Methods).
+MATERIAL, PRINTER, RECIPE = "xr-resin", "ipmc-printer", "carrico2019"
+#: ``build.json``'s ``generator``: marks a folder this command may replace.
+MARKER = "ipmcfab build"
+
+
+def _check_destination(out: Path) -> None:
+    if out.exists() and not out.is_dir():
+        raise SpecError(f"-o {out}: is a file; give a folder for the build")
+    if out.is_dir() and any(out.iterdir()):
+        summary = out / "build.json"
+        try:
+            generator = json.loads(summary.read_text(encoding="utf-8")).get("generator")
+        except (OSError, ValueError, AttributeError):
+            generator = None
+        if generator != MARKER:
+            raise SpecError(
+                f"-o {out}: the folder exists and is not an ipmcfab build (no build.json): "
+                "choose a new folder or empty it"
+            )
+
+
+def _resolve(source: str | Path) -> tuple[str, Path | None]:
+    """The input as given and, for a spec or preset, the spec file it names."""
+    text = str(source)
+    if Path(text).suffix.lower() in MESH_SUFFIXES:
+        if not Path(text).is_file():
+            raise SpecError(f"{text}: no such mesh file")
+        return text, None
+    return text, find_preset(text)
+
+
+def stage_names(loaded_parts: list[str], robot: bool) -> list[str]:
+    """Progress labels of the stages, in order, for parts named ``loaded_parts``."""
+    names = ["geometry"]
+    for name in loaded_parts:
+        names += [f"slice {name}", f"protocol {name}"]
+    if robot:
+        names += ["protocol robot", "parameters", "gait (Bayesian optimisation)"]
+    return [*names, "report"]
+
+
+def _stage(progress: ProgressCallback | None, label: str) -> ProgressCallback:
+    """Forward a stage's inner progress under the stage's own label."""
+
+    def forward(done: int, total: int, inner: str) -> None:
+        report(progress, done, total, f"{label}: {inner}" if inner else label)
+
+    return forward
+
+
+def build(
+    input: str | Path | None = None,
+    out_dir: str | Path = "build",
+    seed: int = 0,
+    progress: ProgressCallback | None = None,
+    *,
+    evaluations: int = DEFAULT_EVALUATIONS,
+) -> BuildResult:
+    """Build everything a lab needs for ``input`` into ``out_dir``.
+
+    input : a robot or shape preset name, a spec file (.toml) or a mesh (STL/OBJ/PLY/3MF);
+    default the paper's LBBL crawler. seed : seeds the gait optimisation. evaluations : its
+    budget of model evaluations. progress : called as ``(done, total, "stage: detail")``.
+    Returns the :class:`BuildResult`. Raises the stages' one-line errors; then nothing is
+    written and an existing ``out_dir`` is left as it was.
+    """
+    text, spec_path = _resolve(DEFAULT_INPUT if input is None else input)
+    out = Path(out_dir)
+    _check_destination(out)
+    loaded = load_input(text if spec_path is None else spec_path)
+    material, printer = load_material(MATERIAL), load_printer(PRINTER)
+    recipe, settings = load_chemistry_recipe(RECIPE), SliceSettings()
+    is_robot = isinstance(loaded, Assembly)
+    pieces = distinct_parts(loaded)
+    labels = stage_names([p.name for p, _ in pieces], is_robot)
+    with atomic_directory(out) as tmp:
+        report(progress, 0, 1, labels[0])
+        geometry = [geometry_stage(part, tmp) for part, _ in pieces]
+        if isinstance(loaded, Assembly):
+            assembly_files = assembly_stage(loaded, tmp)
+        report(progress, 1, 1, labels[0])
+        parts: list[PartBuild] = []
+        for (part, roles), files in zip(pieces, geometry, strict=True):
+            sliced, info = slice_stage(
+                part, material, printer, settings, tmp, _stage(progress, f"slice {part.name}")
+            )
+            wet, protocol = protocol_stage(
+                part,
+                material,
+                recipe,
+                printer,
+                info.filament_mm3,
+                tmp,
+                f"parts/{part.name}",
+                _stage(progress, f"protocol {part.name}"),
+            )
+            parts.append(
+                PartBuild(
+                    name=part.name,
+                    kind=part.kind,
+                    copies=len(roles),
+                    roles=roles,
+                    files={**files, **sliced, **wet},
+                    gcode_info=info,
+                    protocol=protocol,
+                    volume_mm3=part.volume_mm3,
+                    plated_area_mm2=part.plated_area_mm2,
+                )
+            )
+        robot = None
+        if isinstance(loaded, Assembly) and spec_path is not None:
+            all_mm3 = sum(p.gcode_info.filament_mm3 * p.copies for p in parts)
+            wet, batch = protocol_stage(
+                loaded,
+                material,
+                recipe,
+                printer,
+                all_mm3,
+                tmp,
+                ROBOT_FOLDER,
+                _stage(progress, "protocol robot"),
+            )
+            report(progress, 0, 1, "parameters")
+            rows, table_files = parameter_stage(loaded, spec_path, tmp)
+            report(progress, 1, 1, "parameters")
+            gait = gait_stage(
+                loaded,
+                spec_path,
+                tmp,
+                seed,
+                evaluations,
+                _stage(progress, "gait (Bayesian optimisation)"),
+            )
+            robot = RobotBuild(
+                name=loaded.name,
+                chain=loaded.spec.chain,
+                modules=tuple(letter for letter, _, _ in loaded.modules),
+                rows=rows,
+                protocol=batch,
+                gait=gait,
+                files={**assembly_files, **table_files, **wet},
+            )
+        report(progress, 0, 1, "report")
+        timeline = build_timeline(parts, robot.protocol if robot else parts[0].protocol)
+        written = sorted(str(p.relative_to(tmp)) for p in tmp.rglob("*") if p.is_file()) + [
+            "build.json",
+            "index.html",
+            "report.md",
+        ]
+        result = BuildResult(
+            input=text,
+            kind="robot" if robot else "part",
+            name=loaded.name,
+            out_dir=out,
+            seed=seed,
+            parts=tuple(parts),
+            robot=robot,
+            timeline=timeline,
+            files=tuple(sorted(written)),
+        )
+        blocks = report_blocks(result, tmp)
+        title = f"ipmcfab build: {result.name}"
+        write_file(tmp, "report.md", to_markdown(blocks))
+        write_file(tmp, "index.html", to_html(blocks, title))
+        write_file(tmp, "build.json", json_text(summary_document(result, MARKER, __version__)))
+        report(progress, 1, 1, "report")
+    return replace(result, out_dir=out)

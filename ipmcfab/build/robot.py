@@ -1,0 +1,193 @@
+"""Build stages of a robot: assembly, actuator table, a gait proposed by Bayesian optimisation.
+
+The gait is optimised on the robot's dynamics model (``ipmcfab.learning.optimize``'s
+``optimize_gait``, method ``bo``, the paper's Alg. 1) with a bounded number of evaluations and
+a seed, then simulated once more for its trajectory (``ipmcfab.dynamics``) and sampled as
+drive waveforms (``ipmcfab.learning.waveforms``). Everything goes under ``robot/``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ipmcfab.build.parts import json_text, write_file
+from ipmcfab.build.results import GaitBuild
+from ipmcfab.dynamics import (
+    PAPER_LBBL_PHASES_DEG,
+    PAPER_LBLBL_PHASES_DEG,
+    model_for_robot,
+    simulate,
+    simulate_speeds,
+)
+from ipmcfab.dynamics.plot import plot_trajectory
+from ipmcfab.estimate import ParameterRow, estimate_robot, format_parameter_table, parameter_table
+from ipmcfab.geometry import Assembly, assembly_file
+from ipmcfab.learning.optimize import optimize_gait, plot_run
+from ipmcfab.learning.robots import AMPLITUDE_V, DURATION_S, FREQUENCY_HZ
+from ipmcfab.learning.waveforms import drive_waveforms, waveforms_csv
+from ipmcfab.progress import ProgressCallback
+
+__all__ = [
+    "ROBOT_FOLDER",
+    "DEFAULT_EVALUATIONS",
+    "WAVEFORM_SAMPLE_RATE_HZ",
+    "PAPER_GAITS",
+    "assembly_stage",
+    "parameter_stage",
+    "paired_rows",
+    "gait_stage",
+    "gait_document",
+]
+
+ROBOT_FOLDER = "robot"
+
+#: Evaluations of the gait optimisation. assumption: the paper's BO reached its gaits within
+#: about 20-30 trials on the robot (Results, Fig. 6-7); 24 keeps ``ipmcfab build`` well under a
+#: minute on two cores while leaving the optimiser 22 trials after its 2 initial ones.
+DEFAULT_EVALUATIONS = 24
+
+#: Samples per second of the drive waveforms. assumption: 1000 samples per 20 s period of the
+#: 0.05 Hz drive; successive samples differ by at most 2 pi f A / rate = 19 mV at 3 V, far
+#: below what the actuators (tau ~ 1-10 s) can follow; a DAQ may resample it.
+WAVEFORM_SAMPLE_RATE_HZ = 50.0
+
+#: The paper's optimised gaits (Table 2) by chain, for comparison on the same model.
+PAPER_GAITS: dict[str, tuple[float, ...]] = {
+    "LBBL": tuple(PAPER_LBBL_PHASES_DEG),
+    "LBLBL": tuple(PAPER_LBLBL_PHASES_DEG),
+}
+
+
+def assembly_stage(assembly: Assembly, out: Path) -> dict[str, str]:
+    """Write the robot's 3MF assembly (each distinct part once, one build item per module)."""
+    files = assembly_file(assembly.name, assembly.parts, assembly.modules)
+    ((name, data),) = files.items()
+    return {"assembly": write_file(out, f"{ROBOT_FOLDER}/{name}", data)}
+
+
+def parameter_stage(
+    assembly: Assembly, spec_path: Path, out: Path
+) -> tuple[tuple[ParameterRow, ...], dict[str, str]]:
+    """Estimate the robot's actuators from its parts, beside the measured Table 1 rows.
+
+    Returns the rows of :func:`ipmcfab.estimate.parameter_table` (estimates, then measured)
+    and writes them as JSON and as the plain-text table ``ipmcfab estimate`` prints.
+    """
+    spec = assembly.spec
+    parts = (assembly.parts["body"], assembly.parts["leg"]) if "leg" in assembly.parts else None
+    estimate = estimate_robot(spec, spec_path, None, parts)
+    rows = parameter_table(spec, spec_path, estimate=estimate)
+    doc = {"robot": spec.name, "chain": spec.chain, "rows": [r.as_dict() for r in rows]}
+    files = {
+        "parameters_json": write_file(out, f"{ROBOT_FOLDER}/parameters.json", json_text(doc)),
+        "parameters_txt": write_file(
+            out, f"{ROBOT_FOLDER}/parameters.txt", format_parameter_table(rows) + "\n"
+        ),
+    }
+    return rows, files
+
+
+def paired_rows(
+    rows: tuple[ParameterRow, ...],
+) -> list[tuple[ParameterRow, ParameterRow | None]]:
+    """Each estimated row with the measured row of the same actuator (None if Table 1 lacks it).
+
+    :func:`~ipmcfab.estimate.parameter_table` lists the estimates (bodies, legs) and then the
+    measured rows in the same actuator order.
+    """
+    estimated = [r for r in rows if not r.source.startswith("measured")]
+    measured = [r for r in rows if r.source.startswith("measured")]
+    if len(measured) != len(estimated):
+        return [(r, None) for r in estimated]
+    return list(zip(estimated, measured, strict=True))
+
+
+def gait_stage(
+    assembly: Assembly,
+    spec_path: Path,
+    out: Path,
+    seed: int,
+    evaluations: int = DEFAULT_EVALUATIONS,
+    progress: ProgressCallback | None = None,
+) -> GaitBuild:
+    """Optimise a gait by BO on the model, plot it, and write its waveforms.
+
+    The objective is the simulated speed of a 60 s run from rest at 3 V, 0.05 Hz (the
+    learning package's model objective); body 1's phase is the 0 deg reference.
+    Writes ``robot/gait.json``, ``gait-trajectory.png`` (Fig. 8-like: rear, central, front
+    positions), ``gait-convergence.png`` and ``waveforms.csv``.
+    """
+    spec = assembly.spec
+    run = optimize_gait(str(spec_path), "bo", "best", evaluations, seed=seed, progress=progress)
+    phases = np.asarray(run.best_phases_deg, dtype=float)
+    model = model_for_robot(spec, spec_path)
+    trajectory = simulate(model, phases, AMPLITUDE_V, FREQUENCY_HZ, DURATION_S)
+    paper = PAPER_GAITS.get(spec.chain)
+    paper_speed = (
+        None
+        if paper is None
+        else float(simulate_speeds(model, [paper], AMPLITUDE_V, FREQUENCY_HZ, DURATION_S)[0])
+    )
+    folder = out / ROBOT_FOLDER
+    folder.mkdir(parents=True, exist_ok=True)
+    gait_text = ", ".join(f"{n} {p:.0f}" for n, p in zip(run.actuators, phases, strict=True))
+    plot_trajectory(
+        trajectory,
+        folder / "gait-trajectory.png",
+        title=f"{spec.name}: {gait_text} deg; {trajectory.speed_cm_min:.2f} cm/min (model)",
+    )
+    plot_run(run, folder / "gait-convergence.png")
+    waves = drive_waveforms(
+        phases, AMPLITUDE_V, FREQUENCY_HZ, DURATION_S, WAVEFORM_SAMPLE_RATE_HZ, run.actuators
+    )
+    files = {
+        "trajectory": f"{ROBOT_FOLDER}/gait-trajectory.png",
+        "convergence": f"{ROBOT_FOLDER}/gait-convergence.png",
+        "waveforms": write_file(out, f"{ROBOT_FOLDER}/waveforms.csv", waveforms_csv(waves)),
+    }
+    gait = GaitBuild(
+        actuators=tuple(run.actuators),
+        phases_deg=phases,
+        speed_cm_min=float(run.best_speed_cm_min),
+        method=run.method,
+        evaluations=evaluations,
+        seed=seed,
+        observed_cm_min=np.asarray(run.run.observed, dtype=float),
+        recommended_cm_min=np.asarray(run.run.score, dtype=float),
+        amplitude_v=AMPLITUDE_V,
+        frequency_hz=FREQUENCY_HZ,
+        duration_s=DURATION_S,
+        sample_rate_hz=WAVEFORM_SAMPLE_RATE_HZ,
+        parameters=spec.parameters,
+        paper_phases_deg=paper,
+        paper_speed_cm_min=paper_speed,
+        files=files,
+    )
+    files["gait_json"] = write_file(
+        out, f"{ROBOT_FOLDER}/gait.json", json_text(gait_document(gait))
+    )
+    return gait
+
+
+def gait_document(gait: GaitBuild) -> dict[str, object]:
+    """The gait as JSON: the proposed phases, the drive, every evaluation (no wall-clock time)."""
+    return {
+        "method": gait.method,
+        "evaluations": gait.evaluations,
+        "seed": gait.seed,
+        "parameters": gait.parameters,
+        "phases_deg": dict(zip(gait.actuators, gait.phases_deg.tolist(), strict=True)),
+        "speed_cm_min": gait.speed_cm_min,
+        "amplitude_v": gait.amplitude_v,
+        "frequency_hz": gait.frequency_hz,
+        "duration_s": gait.duration_s,
+        "waveform_sample_rate_hz": gait.sample_rate_hz,
+        "paper_phases_deg": None
+        if gait.paper_phases_deg is None
+        else dict(zip(gait.actuators, gait.paper_phases_deg, strict=True)),
+        "paper_gait_speed_cm_min": gait.paper_speed_cm_min,
+        "observed_cm_min": gait.observed_cm_min.tolist(),
+        "recommended_cm_min": gait.recommended_cm_min.tolist(),
+    }
