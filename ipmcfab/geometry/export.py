@@ -16,7 +16,7 @@ import trimesh.visual
 
 from ipmcfab.geometry.part import Part
 from ipmcfab.geometry.threemf import threemf_bytes
-from ipmcfab.io import atomic_write_bytes, atomic_write_text
+from ipmcfab.io import atomic_write_bytes
 
 __all__ = [
     "REGION_COLOURS",
@@ -25,7 +25,6 @@ __all__ = [
     "part_files",
     "assembly_file",
     "write_files",
-    "write_text",
 ]
 
 #: RGB of region index i (cycled); index 0, the unplated region of generated parts, is grey.
@@ -117,8 +116,3 @@ def write_files(out_dir: str | Path, files: dict[str, bytes]) -> list[Path]:
     """Write every file atomically into ``out_dir``; return the paths written."""
     out = Path(out_dir)
     return [atomic_write_bytes(out / name, data) for name, data in files.items()]
-
-
-def write_text(path: str | Path, text: str) -> Path:
-    """Write a text file atomically (for summaries)."""
-    return atomic_write_text(path, text)

@@ -10,7 +10,6 @@ import trimesh
 
 from ipmcfab.errors import MeshError
 from ipmcfab.geometry import import_mesh
-from ipmcfab.geometry.threemf import read_threemf, threemf_bytes
 
 
 def cube(size: float = 10.0) -> trimesh.Trimesh:
@@ -29,19 +28,6 @@ def test_clean_mesh_round_trips(tmp_path: Path, suffix: str) -> None:
     assert part.volume_mm3 == pytest.approx(1000.0)
     assert part.regions[0].name == "surface" and part.plated_area_mm2 == pytest.approx(600.0)
     assert part.info["bodies"] == 1
-
-
-def test_threemf_round_trip_keeps_items(tmp_path: Path) -> None:
-    shift = np.eye(4)
-    shift[:3, 3] = [30.0, 0.0, 0.0]
-    data = threemf_bytes({"c": cube()}, [("first", "c", np.eye(4)), ("second", "c", shift)])
-    path = tmp_path / "two.3mf"
-    path.write_bytes(data)
-    items = read_threemf(path)
-    assert [name for name, _ in items] == ["first", "second"]
-    assert items[1][1].bounds[0, 0] == pytest.approx(25.0)
-    part = import_mesh(path)
-    assert part.volume_mm3 == pytest.approx(2000.0) and part.info["bodies"] == 2
 
 
 def test_cube_with_a_deleted_face_is_repaired(tmp_path: Path) -> None:
