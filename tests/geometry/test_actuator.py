@@ -42,7 +42,7 @@ def actuator_specs(draw: st.DrawFn) -> LinearActuatorSpec:
             pocket_width_mm=block_width * draw(st.floats(0.2, 0.8)),
             pocket_depth_mm=block_length * draw(st.floats(0.2, 0.8)),
             pocket_height_mm=height * draw(st.floats(0.2, 0.8)),
-            electrode_gap_mm=min(1.0, 0.1 * b),
+            electrode_gap_mm=min(2.0, 0.2 * b) * draw(st.floats(0.05, 1.0)),
             split_angles_deg=splits,
             resolution_deg=draw(st.sampled_from([2.0, 3.0, 4.0])),
         )

@@ -38,7 +38,7 @@ def gripper_specs(draw: st.DrawFn) -> GripperSpec:
             wall_mm=wall,
             height_mm=height,
             opening_gap_mm=r_in * draw(st.floats(0.1, 1.5)),
-            electrode_gap_mm=min(0.5, pocket_width),
+            electrode_gap_mm=min(1.5, pocket_width, r_in) * draw(st.floats(0.05, 1.0)),
             pocket_width_mm=pocket_width,
             pocket_depth_mm=pocket_depth,
             pocket_height_mm=draw(st.floats(0.5, 10.0)),
