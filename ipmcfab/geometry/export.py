@@ -14,6 +14,7 @@ import numpy as np
 import trimesh
 import trimesh.visual
 
+from ipmcfab.errors import SpecError
 from ipmcfab.geometry.part import Part
 from ipmcfab.geometry.threemf import threemf_bytes
 from ipmcfab.io import atomic_write_bytes
@@ -115,4 +116,8 @@ def assembly_file(
 def write_files(out_dir: str | Path, files: dict[str, bytes]) -> list[Path]:
     """Write every file atomically into ``out_dir``; return the paths written."""
     out = Path(out_dir)
-    return [atomic_write_bytes(out / name, data) for name, data in files.items()]
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        return [atomic_write_bytes(out / name, data) for name, data in files.items()]
+    except OSError as exc:
+        raise SpecError(f"{out}: cannot write the output files there: {exc.strerror}") from exc

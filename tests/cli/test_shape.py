@@ -152,3 +152,11 @@ def test_mesh_regions_from_face_groups(tmp_path: Path) -> None:
     groups.write_text('{"exterior-0": "all"}')
     result = runner.invoke(app, [*args, "--regions", str(groups)])
     assert result.exit_code == 2 and "face groups must be" in result.stderr
+
+
+def test_output_folder_that_is_a_file(tmp_path: Path) -> None:
+    blocker = tmp_path / "taken"
+    blocker.write_text("a file, not a folder")
+    result = runner.invoke(app, ["shape", "gripper", "-o", str(blocker)])
+    assert result.exit_code == 2 and "cannot write" in result.stderr
+    assert blocker.read_text() == "a file, not a folder"
