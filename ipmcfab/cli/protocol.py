@@ -58,7 +58,8 @@ def protocol(
             acid,
             develop,
             pt_price,
-            progress,
+            drawing=svg is not None,
+            progress=progress,
         )
     pictures = drawings(plan) if svg is not None else {}
     text = plan.to_markdown()

@@ -141,9 +141,9 @@ def _distinct_best(centres: np.ndarray, radius: np.ndarray, keep: int) -> np.nda
 
 def penetration_depth(
     mesh: trimesh.Trimesh,
-    n_seeds: int = 300,
+    n_seeds: int = 150,
     rel_tol: float = 2e-3,
-    keep: int = 8,
+    keep: int = 4,
     seed: int = 0,
     progress: ProgressCallback | None = None,
 ) -> PenetrationDepth:

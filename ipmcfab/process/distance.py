@@ -105,9 +105,9 @@ class SurfaceDistance:
         n_samples = len(self._samples)
         k = min(128, n_samples)
         n_faces = len(self._triangles)
-        # A crowded neighbourhood (the centre of a sphere sees every triangle at nearly the
-        # same distance) makes a k-nearest query as slow as measuring every triangle, so a
-        # small mesh goes to brute force after the first try.
+        # Ask for more samples while that is cheaper than measuring every triangle. A crowded
+        # neighbourhood (the centre of a sphere sees every triangle at nearly the same
+        # distance) ends in brute force.
         while len(pending) and k < n_faces and k <= self._k_max:
             sample_dist, sample = self._tree.query(q[pending], k=k)
             sample_dist = sample_dist.reshape(len(pending), k)
@@ -119,10 +119,8 @@ class SurfaceDistance:
             # A triangle none of whose samples is among the k nearest is at least
             # (k-th sample distance - cover) away: if that is no closer, the search is done.
             bound = sample_dist[:, -1] - self.cover_mm if k < n_samples else np.inf
-            asked = len(pending)
             pending = pending[bound < dist[pending]]
-            crowded = len(pending) > asked // 2 and n_faces <= 16 * k
-            if k == n_samples or n_faces <= 4 * k or crowded:
+            if k == n_samples or n_faces <= 4 * k:
                 break
             k = min(4 * k, n_samples)
         if len(pending):

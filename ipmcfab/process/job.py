@@ -8,7 +8,7 @@ from pathlib import Path
 from ipmcfab.errors import ProcessError
 from ipmcfab.geometry.inputs import load_face_groups, load_input
 from ipmcfab.geometry.part import Part
-from ipmcfab.process.protocol import Protocol, plan_protocol
+from ipmcfab.process.protocol import Protocol, parts_of, plan_protocol
 from ipmcfab.process.unroll import unrolled_svg
 from ipmcfab.progress import ProgressCallback
 from ipmcfab.slicer.analysis import analyze_gcode
@@ -17,6 +17,8 @@ from ipmcfab.specs.materials import load_material
 from ipmcfab.specs.printer import load_printer
 
 __all__ = ["protocol_job", "drawings"]
+
+_NO_DRAWING = "--svg: the unrolled drawing is made for linear actuators; this input has none"
 
 
 def protocol_job(
@@ -35,6 +37,7 @@ def protocol_job(
     acid: str | None = None,
     develop: bool = False,
     pt_price_usd_per_g: float | None = None,
+    drawing: bool = False,
     progress: ProgressCallback | None = None,
 ) -> Protocol:
     """Load the input, material, recipe and printer by name and plan the protocol.
@@ -43,10 +46,13 @@ def protocol_job(
     overrides : ``key=value`` on the shape/robot spec; recipe_overrides on the recipe
     (``plating.salt_concentration_mol_per_l=0.003``). regions : face-groups JSON of a mesh.
     gcode : a G-code file of the part(s), for the filament length. Others: see
-    :func:`~ipmcfab.process.protocol.plan_protocol`.
+    :func:`~ipmcfab.process.protocol.plan_protocol`. drawing : the caller wants
+    :func:`drawings`; refuse early when the input has no linear actuator.
     """
     groups = load_face_groups(regions) if regions else None
     item = load_input(source, overrides, groups)
+    if drawing and not any(p.kind == "linear_actuator" for p, _ in parts_of(item)):
+        raise ProcessError(_NO_DRAWING)
     mat = load_material(material)
     rec = load_chemistry_recipe(recipe, tuple(recipe_overrides))
     diameter = load_printer(printer).filament_diameter_mm
@@ -86,7 +92,5 @@ def drawings(protocol: Protocol) -> dict[str, str]:
         if part.kind == "linear_actuator":
             out[part.name] = unrolled_svg(part, plan.segmentation)
     if not out:
-        raise ProcessError(
-            "--svg: the unrolled drawing is made for linear actuators; this input has none"
-        )
+        raise ProcessError(_NO_DRAWING)
     return out

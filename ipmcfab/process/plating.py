@@ -189,7 +189,8 @@ def plan_plating(
             f"{salt_g_per_l / recipe.common_practice_salt_g_per_l:.0f}x the "
             f"~{recipe.common_practice_salt_g_per_l:g} g/L of common IPMC practice. It is kept "
             "as the default because the paper states it; 0.2 wt% or 0.02 M may have been meant. "
-            "Check before buying, and lower it with --set plating.salt_concentration_mol_per_l="
+            "Check before buying; lower it with "
+            "--recipe-set plating.salt_concentration_mol_per_l=..."
         )
     if pt_g < area_dose:
         notes.append(

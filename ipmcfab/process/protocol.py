@@ -158,6 +158,11 @@ def plan_protocol(
     check_temperature(recipe.hydrolysis, temperature_c)
     if bath_ml is not None and not bath_ml > 0:
         raise ProcessError(f"--bath-ml {bath_ml:g}: the bath volume must be a positive number")
+    # Settings are checked on a stand-in part first, so a bad one fails before the depth search.
+    plan_plating(
+        recipe.plating, 1.0, 1.0, 1.0, 1.0, 1000.0, cycles, acid, develop, pt_price_usd_per_g
+    )
+    hydrolysis_time(0.0, recipe.hydrolysis, temperature_c, model)
     ew = material.chemistry.equivalent_weight_g_per_eq
     density = material.printing.density_g_cm3
     pieces = parts_of(item)

@@ -1,0 +1,90 @@
+"""`ipmcfab protocol` end to end: the closed-form depths through the JSON, and bad input."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+import trimesh
+from typer.testing import CliRunner
+
+from ipmcfab.cli import app
+
+runner = CliRunner()
+
+
+def _json(args: list[str]) -> dict:
+    result = runner.invoke(app, ["protocol", *args, "--json"])
+    assert result.exit_code == 0, result.stderr
+    return json.loads(result.stdout)
+
+
+@pytest.mark.parametrize(
+    ("mesh", "depth_mm"),
+    [
+        (trimesh.creation.box((20.0, 10.0, 0.6)), 0.3),
+        (trimesh.creation.box((10.0, 10.0, 10.0)), 5.0),
+        (trimesh.creation.icosphere(2, 2.0), 2.0),
+    ],
+    ids=["plate", "cube", "sphere"],
+)
+def test_closed_form_depths_through_json(
+    tmp_path: Path, mesh: trimesh.Trimesh, depth_mm: float
+) -> None:
+    path = tmp_path / "part.stl"
+    mesh.export(path)
+    data = _json([str(path)])
+    assert data["parts"][0]["penetration_depth_mm"] == pytest.approx(depth_mm, rel=0.02)
+    expected_min = depth_mm * 1e3 / 1.3 + 240
+    assert data["hydrolysis"]["total_min"] == pytest.approx(expected_min, rel=0.02)
+
+
+def test_preset_actuator_through_json_and_files(tmp_path: Path) -> None:
+    md, svg = tmp_path / "p.md", tmp_path / "p.svg"
+    data = _json(
+        ["linear-actuator", "--cycles", "2", "--bath-ml", "80", "-o", str(md), "--svg", str(svg)]
+    )
+    part = data["parts"][0]
+    assert part["penetration_depth_mm"] == pytest.approx((6.0 - 3.0) / 2, rel=0.02)
+    assert data["bath"]["volume_ml"] == 80 and data["plating"]["cycles"] == 2
+    assert len(part["segmentation"]["regions"]) == 8
+    assert md.read_text().startswith("# Wet protocol: linear-actuator")
+    assert svg.read_text().startswith("<?xml")
+
+
+def test_temperature_changes_the_time() -> None:
+    hot = _json(["linear-actuator", "--temperature-c", "85"])
+    assert hot["hydrolysis"]["arrhenius_factor"] > 1
+    assert "Arrhenius" in hot["hydrolysis"]["description"]
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["linear-actuator", "--recipe", "nope"], "unknown chemistry 'nope'"),
+        (["linear-actuator", "--temperature-c", "100"], "outside the hydrolysis window"),
+        (["linear-actuator", "--temperature-c", "10"], "outside the hydrolysis window"),
+        (["linear-actuator", "--bath-ml", "-5"], "--bath-ml -5"),
+        (["linear-actuator", "--cycles", "0"], "--cycles 0"),
+        (["gripper", "--svg", "x.svg"], "linear actuators"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, args: list[str], message: str) -> None:
+    out = tmp_path / "never.md"
+    result = runner.invoke(app, ["protocol", *args, "-o", str(out)])
+    assert result.exit_code == 2
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: ") and message in lines[0]
+    assert not out.exists()
+
+
+def test_mesh_without_regions_is_refused(tmp_path: Path) -> None:
+    path, groups = tmp_path / "plate.stl", tmp_path / "groups.json"
+    trimesh.creation.box((20.0, 10.0, 0.6)).export(path)
+    groups.write_text("{}")
+    result = runner.invoke(app, ["protocol", str(path), "--regions", str(groups)])
+    assert result.exit_code == 2
+    assert "no plated electrode region" in result.stderr
+    result = runner.invoke(app, ["protocol", str(path), "--svg", str(tmp_path / "x.svg")])
+    assert result.exit_code == 2 and "linear actuators" in result.stderr

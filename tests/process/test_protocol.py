@@ -1,0 +1,82 @@
+"""The protocol: steps, timeline, Markdown and JSON carrying the same numbers, robots."""
+
+from __future__ import annotations
+
+import json
+import re
+
+import pytest
+
+from ipmcfab.geometry import load_input
+from ipmcfab.geometry.part import Part
+from ipmcfab.process.protocol import Protocol, plan_protocol
+from ipmcfab.specs.chemistry import ChemistryRecipe
+from ipmcfab.specs.materials import Material
+
+
+@pytest.fixture(scope="module")
+def plate_protocol(plate_part: Part, xr_resin: Material, recipe: ChemistryRecipe) -> Protocol:
+    return plan_protocol(plate_part, xr_resin, recipe)
+
+
+def test_plate_hydrolysis_time(plate_protocol: Protocol) -> None:
+    assert plate_protocol.hydrolysis.depth_um == pytest.approx(300.0, rel=0.02)
+    assert plate_protocol.hydrolysis.total_min == pytest.approx(470.8, rel=0.02)
+    step = next(s for s in plate_protocol.steps if s.title.startswith("Hydrolyse"))
+    assert step.duration_min == plate_protocol.hydrolysis.total_min
+    assert step.temperature_c == 75
+
+
+def test_timeline_is_cumulative(plate_protocol: Protocol) -> None:
+    steps = plate_protocol.steps
+    assert [s.number for s in steps] == list(range(1, len(steps) + 1))
+    for before, after in zip(steps, steps[1:], strict=False):
+        assert after.start_min == pytest.approx(before.start_min + before.duration_min)
+    last = steps[-1]
+    assert plate_protocol.total_min == pytest.approx(last.start_min + last.duration_min)
+    assert 0 < plate_protocol.hands_on_min < plate_protocol.total_min
+
+
+def test_three_cycles_by_default_and_fewer_on_request(
+    plate_part: Part, xr_resin: Material, recipe: ChemistryRecipe, plate_protocol: Protocol
+) -> None:
+    soaks = [s for s in plate_protocol.steps if "salt soak" in s.title]
+    assert len(soaks) == 3
+    two = plan_protocol(plate_part, xr_resin, recipe, cycles=2, develop=True)
+    assert len([s for s in two.steps if "salt soak" in s.title]) == 2
+    assert any("developing" in s.title for s in two.steps)
+
+
+def test_safety_notes_cover_the_hazards(plate_protocol: Protocol) -> None:
+    notes = " ".join(n for s in plate_protocol.steps for n in s.safety)
+    assert "Hot KOH/DMSO" in notes and "Nitric acid" in notes and "hydrogen" in notes
+
+
+def test_markdown_and_json_carry_the_same_numbers(plate_protocol: Protocol) -> None:
+    data = json.loads(json.dumps(plate_protocol.to_dict()))
+    text = plate_protocol.to_markdown()
+    assert f"{data['total_min']:.1f} min" in text
+    assert f"**{data['hydrolysis']['total_min']:.1f} min**" in text
+    for step in data["steps"]:
+        assert f"### {step['number']}. {step['title']}" in text
+        assert f"start: +{step['start_min']:.1f} min" in text
+        assert f"duration: {step['duration_min']:.1f} min" in text
+        for reagent in step["reagents"]:
+            assert f"{reagent['amount']:.3f} {reagent['unit']} {reagent['name']}" in text
+    assert f"{data['bath']['koh_pellets_g']:.2f} g" in text
+    assert f"{data['plating']['salt_g_per_cycle']:.3f} g salt" in text
+    assert len(re.findall(r"^### \d+\. ", text, flags=re.M)) == len(data["steps"])
+
+
+def test_robot_shares_one_bath(xr_resin: Material, recipe: ChemistryRecipe) -> None:
+    robot = load_input("crawler-lbbl")
+    plan = plan_protocol(robot, xr_resin, recipe)
+    counts = {p.part.kind: p.count for p in plan.parts}
+    assert counts == {"linear_actuator": 2, "gripper": 2}
+    grams = sum(p.polymer_g * p.count for p in plan.parts)
+    assert plan.bath.polymer_g == pytest.approx(grams)
+    assert plan.hydrolysis.depth_um == pytest.approx(
+        max(p.depth.depth_mm for p in plan.parts) * 1e3
+    )
+    area = sum(p.part.plated_area_mm2 * p.count for p in plan.parts)
+    assert plan.plating.plated_area_mm2 == pytest.approx(area)
