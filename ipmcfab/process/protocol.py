@@ -43,7 +43,25 @@ from ipmcfab.progress import ProgressCallback, report
 from ipmcfab.specs.chemistry import ChemistryRecipe
 from ipmcfab.specs.materials import Material
 
-__all__ = ["PartPlan", "Protocol", "plan_protocol", "parts_of"]
+__all__ = ["PartPlan", "WireRow", "Protocol", "plan_protocol", "parts_of", "wiring_table"]
+
+
+@dataclass(frozen=True)
+class WireRow:
+    """One drive channel of the whole device.
+
+    channel : 0-based over the device. module : "B1", "L2" (robot, counted rear to front per
+    letter) or the part's name. part : part name. pair, exterior, interior : what it drives.
+    polarity : {motion: {"exterior": "+"/"-", "interior": ...}} ("+" = anode).
+    """
+
+    channel: int
+    module: str
+    part: str
+    pair: int
+    exterior: str
+    interior: str
+    polarity: dict[str, dict[str, str]]
 
 
 @dataclass(frozen=True)
@@ -77,6 +95,7 @@ class Protocol:
     plating: PlatingPlan
     filament: FilamentPlan | None
     steps: tuple[Step, ...]
+    wiring: tuple[WireRow, ...]
     warnings: tuple[str, ...]
     provenance: dict[str, str]
 
@@ -109,6 +128,30 @@ def parts_of(item: Part | Assembly) -> list[tuple[Part, int]]:
         return [(item, 1)]
     counts = Counter(key for _, key, _ in item.modules)
     return [(item.parts[key], counts[key]) for key in item.parts if counts[key]]
+
+
+def wiring_table(
+    item: Part | Assembly, segmentations: dict[str, Segmentation]
+) -> tuple[WireRow, ...]:
+    """Channels of every module (robot) or of the part, numbered in chain order.
+
+    segmentations : by part name.
+    """
+    if isinstance(item, Part):
+        modules = [(item.name, item)]
+    else:
+        seen: Counter[str] = Counter()
+        modules = []
+        for letter, key, _ in item.modules:
+            seen[letter] += 1
+            modules.append((f"{letter}{seen[letter]}", item.parts[key]))
+    rows = []
+    for label, part in modules:
+        for ch in segmentations[part.name].channels:
+            rows.append(
+                WireRow(len(rows), label, part.name, ch.pair, ch.exterior, ch.interior, ch.polarity)
+            )
+    return tuple(rows)
 
 
 def _provenance(recipe: ChemistryRecipe, material: Material) -> dict[str, str]:
@@ -236,6 +279,7 @@ def plan_protocol(
         plating=plating,
         filament=filament,
         steps=number_steps(steps),
+        wiring=wiring_table(item, {p.part.name: p.segmentation for p in plans}),
         warnings=tuple(warnings),
         provenance=_provenance(recipe, material),
     )

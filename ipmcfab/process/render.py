@@ -97,6 +97,7 @@ def protocol_dict(p: Protocol) -> dict[str, Any]:
             "plating": plating,
             "filament": asdict(p.filament) if p.filament else None,
             "steps": [asdict(s) for s in p.steps],
+            "wiring": [asdict(w) for w in p.wiring],
             "total_min": p.total_min,
             "hands_on_min": p.hands_on_min,
             "warnings": list(p.warnings),
@@ -236,6 +237,20 @@ def protocol_markdown(p: Protocol) -> str:
     lines += ["", "## Segmentation and wiring", ""]
     for pp in p.parts:
         lines += _segmentation_md(pp.segmentation, pp.count)
+    if p.wiring:
+        lines += [
+            "### Wiring of the device",
+            "",
+            "| channel | module | exterior | interior | polarity |",
+            "|---|---|---|---|---|",
+        ]
+        for w in p.wiring:
+            pol = "; ".join(
+                f"{motion}: exterior {v['exterior']}, interior {v['interior']}"
+                for motion, v in w.polarity.items()
+            )
+            lines.append(f"| {w.channel} | {w.module} | {w.exterior} | {w.interior} | {pol} |")
+        lines.append("")
     if p.filament:
         f = p.filament
         lines += [

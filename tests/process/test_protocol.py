@@ -68,9 +68,13 @@ def test_markdown_and_json_carry_the_same_numbers(plate_protocol: Protocol) -> N
     assert len(re.findall(r"^### \d+\. ", text, flags=re.M)) == len(data["steps"])
 
 
-def test_robot_shares_one_bath(xr_resin: Material, recipe: ChemistryRecipe) -> None:
-    robot = load_input("crawler-lbbl")
-    plan = plan_protocol(robot, xr_resin, recipe)
+@pytest.fixture(scope="module")
+def robot_protocol(xr_resin: Material, recipe: ChemistryRecipe) -> Protocol:
+    return plan_protocol(load_input("crawler-lbbl"), xr_resin, recipe)
+
+
+def test_robot_shares_one_bath(robot_protocol: Protocol) -> None:
+    plan = robot_protocol
     counts = {p.part.kind: p.count for p in plan.parts}
     assert counts == {"linear_actuator": 2, "gripper": 2}
     grams = sum(p.polymer_g * p.count for p in plan.parts)
@@ -80,3 +84,15 @@ def test_robot_shares_one_bath(xr_resin: Material, recipe: ChemistryRecipe) -> N
     )
     area = sum(p.part.plated_area_mm2 * p.count for p in plan.parts)
     assert plan.plating.plated_area_mm2 == pytest.approx(area)
+
+
+def test_robot_wiring_numbers_every_module(robot_protocol: Protocol) -> None:
+    plan = robot_protocol
+    modules = [w.module for w in plan.wiring]
+    # LBBL: two grippers with 2 pairs each, two actuators with 4 pairs each.
+    assert modules == ["L1"] * 2 + ["B1"] * 4 + ["B2"] * 4 + ["L2"] * 2
+    assert [w.channel for w in plan.wiring] == list(range(12))
+    body = next(w for w in plan.wiring if w.module == "B1")
+    assert body.polarity["extend"] == {"exterior": "+", "interior": "-"}
+    leg = plan.wiring[0]
+    assert set(leg.polarity) == {"open", "close"}
