@@ -145,7 +145,7 @@ def wiring_table(
         for letter, key, _ in item.modules:
             seen[letter] += 1
             modules.append((f"{letter}{seen[letter]}", item.parts[key]))
-    rows = []
+    rows: list[WireRow] = []
     for label, part in modules:
         for ch in segmentations[part.name].channels:
             rows.append(
