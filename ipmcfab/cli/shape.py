@@ -6,7 +6,7 @@ from typing import Any
 
 import typer
 
-from ipmcfab.cli.app import app, fail, print_json, progress_bar
+from ipmcfab.cli.app import app, fail, print_json
 from ipmcfab.geometry.report import list_presets, shape_job
 
 __all__ = ["shape"]
@@ -69,8 +69,8 @@ def shape(
         return
     if spec is None:
         fail("shape: give a SPEC (a .toml file, a preset name or a mesh), or --list")
-    with progress_bar("shape", enabled=not as_json) as progress:
-        summary = shape_job(spec, out, set_, printer, progress, regions)
+    # No progress bar: the job takes well under a second.
+    summary = shape_job(spec, out, set_, printer, None, regions)
     if as_json:
         print_json(summary)
         return
