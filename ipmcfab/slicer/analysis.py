@@ -177,14 +177,13 @@ def analyze_gcode(
         printing = (moves.de > 0) & (xy > 0)
         flow = np.where(printing, moves.de * area / np.where(t > 0, t, np.inf), 0.0)
         feed = np.where(printing, moves.de / np.where(t > 0, t, np.inf), 0.0)
-    extruding = moves.de > 0
     z_print = np.round(moves.z1[printing], 4)
     layers = len(np.unique(z_print))
     reached = np.column_stack([moves.x1, moves.y1, moves.z1])
     lo, hi = reached.min(axis=0), reached.max(axis=0)
     filament = float(moves.de.sum())
     retract = (moves.de < 0) & (xy == 0)
-    part = float(moves.de[extruding & ~moves.auxiliary].sum()) * area
+    part = float(moves.de[~moves.auxiliary].sum()) * area
     return GcodeInfo(
         layers=layers,
         filament_mm=filament,

@@ -119,10 +119,7 @@ def compare_footprint(
     total = float(sec_area.sum())
     per = np.where(sec_area > 0, covered / np.maximum(sec_area, 1e-12), 1.0)
     big = sec_area >= 1.0
-    length = moves.xy_length_mm
-    sel = (moves.de > 0) & ~moves.auxiliary
-    del length
-    melt = float(moves.de[sel].sum()) * filament_area_mm2(filament_diameter_mm)
+    melt = float(moves.de[~moves.auxiliary].sum()) * filament_area_mm2(filament_diameter_mm)
     return FootprintReport(
         coverage=float(covered.sum() / total) if total else 0.0,
         overflow=float(outside.sum() / total) if total else 0.0,

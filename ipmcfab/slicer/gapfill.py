@@ -26,7 +26,8 @@ def uncovered(
     if gap.is_empty:
         return gap
     r = min_width_mm / 2
-    opened = shapely.buffer(shapely.buffer(gap, -r * 0.999), r * 0.999, join_style="round")
+    mitre = {"join_style": "mitre", "mitre_limit": 5.0}
+    opened = shapely.buffer(shapely.buffer(gap, -r * 0.999, **mitre), r * 0.999, **mitre)
     return shapely.intersection(opened, gap)
 
 
@@ -70,17 +71,42 @@ def gap_fill_paths(
         return []
     lines = _pruned(shapely.get_parts(shapely.line_merge(shapely.multilinestrings(edges[keep]))), tree)
     lines = shapely.get_parts(shapely.simplify(shapely.multilinestrings(lines), sample_mm / 8))
+    free = _free_ends(lines)
     paths = []
-    for line in lines:
+    for line, (free_start, free_end) in zip(lines, free, strict=True):
         pts = shapely.get_coordinates(line)
         if len(pts) < 2:
             continue
         r = tree.query(pts)[0]
+        # A middle line stops one radius short of a wall's end; the round cap covers the end
+        # but holds no melt. Reaching half a radius further fills most of it, and the cap
+        # pokes out of the end face by a sliver (0.6 r^2 per end) instead of a half disc.
+        if free_start:
+            pts[0] = pts[0] + 0.5 * r[0] * _unit(pts[0] - pts[1])
+        if free_end:
+            pts[-1] = pts[-1] + 0.5 * r[-1] * _unit(pts[-1] - pts[-2])
         # The narrower end sets a segment's width, so no bead pokes out of a tapering gap.
         widths = np.clip(2 * np.minimum(r[:-1], r[1:]), min_width_mm, max_width_mm)
         closed = bool(np.allclose(pts[0], pts[-1]))
         paths.append(ExtrusionPath(pts, widths, "gap_fill", closed=closed))
     return paths
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    n = float(np.hypot(*v))
+    return v / n if n > 0 else v
+
+
+def _free_ends(lines: np.ndarray) -> np.ndarray:
+    """(n, 2) bool: whether each line's start / end touches no other line."""
+    if len(lines) == 0:
+        return np.zeros((0, 2), dtype=bool)
+    ends = np.stack([shapely.get_coordinates(shapely.get_point(lines, i)) for i in (0, -1)], axis=1)
+    flat = np.round(ends, 6).reshape(-1, 2)
+    _, inverse, counts = np.unique(flat, axis=0, return_inverse=True, return_counts=True)
+    degree = counts[inverse.reshape(-1)].reshape(-1, 2)
+    closed = np.all(np.abs(ends[:, 0] - ends[:, 1]) < 1e-9, axis=1)
+    return (degree == 1) & ~closed[:, None]
 
 
 def _pruned(lines: np.ndarray, tree: cKDTree, rounds: int = 2) -> np.ndarray:

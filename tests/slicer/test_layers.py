@@ -1,0 +1,55 @@
+"""Layer heights and mesh sections against closed forms."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import shapely
+import trimesh
+from hypothesis import given
+from hypothesis import strategies as st
+
+from ipmcfab.errors import SliceError
+from ipmcfab.slicer.layers import contours_to_geometry, layer_tops_mm, slice_layers
+
+
+@given(st.floats(0.5, 30), st.sampled_from([0.05, 0.1, 0.15, 0.2, 0.3]), st.floats(0.1, 0.3))
+def test_layers_end_at_the_top_and_never_exceed_the_height(
+    height: float, layer: float, first: float
+) -> None:
+    tops, heights = layer_tops_mm(height, layer, first)
+    assert tops[-1] == pytest.approx(height, abs=1e-9) or len(tops) == 1
+    assert np.allclose(np.cumsum(heights), tops)
+    if len(tops) > 1:
+        assert heights[0] == first
+        assert heights[1:].max() <= layer + 1e-12
+        # as few layers as keep each at most `layer`
+        assert len(heights) - 1 == math.ceil((height - first) / layer - 1e-6)
+
+
+def test_too_short_part_is_an_error() -> None:
+    with pytest.raises(SliceError, match="nothing to print"):
+        layer_tops_mm(0.02, 0.1, 0.1)
+
+
+def test_tube_sections_have_their_hole() -> None:
+    tube = trimesh.creation.annulus(r_min=4.0, r_max=5.0, height=2.0, sections=256)
+    tube.apply_translation([0, 0, 1.0])
+    layers = slice_layers(tube, 0.2, 0.2)
+    assert len(layers) == 10
+    expected = 0.5 * 256 * math.sin(2 * math.pi / 256) * (5.0**2 - 4.0**2)  # polygon annulus
+    for section in layers.sections:
+        assert section.area == pytest.approx(expected, rel=1e-4)
+        assert len(section.interiors) == 1
+    assert np.allclose(layers.mid_z_mm, np.arange(10) * 0.2 + 0.1)
+
+
+def test_island_inside_a_hole_is_kept() -> None:
+    outer = np.array([[0, 0], [10, 0], [10, 10], [0, 10]], float)
+    hole = np.array([[2, 2], [2, 8], [8, 8], [8, 2]], float)  # clockwise
+    island = np.array([[4, 4], [6, 4], [6, 6], [4, 6]], float)
+    geometry = contours_to_geometry([outer, hole, island])
+    assert geometry.area == pytest.approx(100 - 36 + 4)
+    assert len(shapely.get_parts(geometry)) == 2
