@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.spatial import cKDTree
 from shapely.geometry import Polygon
 
 from ipmcfab.geometry import ellipse
@@ -43,14 +44,12 @@ def test_offset_perimeter_and_ring_area(a: float, b: float, w: float) -> None:
 def test_offset_is_uniform() -> None:
     # Every inner point is exactly w from the outer curve (nearest point), not only along n.
     a, b, w = 20.0, 8.0, 1.5
-    outer = dense_outline(a, b, n=100_000)
+    outer = cKDTree(dense_outline(a, b, n=400_000))
     t = np.linspace(0, 2 * math.pi, 97, endpoint=False)
-    inner = ellipse.point(a, b, t, w)
-    nearest = np.sqrt(((inner[:, None, :] - outer[None, :, :]) ** 2).sum(-1)).min(axis=1)
+    nearest, _ = outer.query(ellipse.point(a, b, t, w))
     assert np.allclose(nearest, w, rtol=1e-5)
     # The naive inner ellipse of semi-axes (a-w, b-w) is not uniform: its wall varies by > 10 %.
-    naive = np.stack([(a - w) * np.cos(t), (b - w) * np.sin(t)], axis=1)
-    naive_wall = np.sqrt(((naive[:, None, :] - outer[None, :, :]) ** 2).sum(-1)).min(axis=1)
+    naive_wall, _ = outer.query(np.stack([(a - w) * np.cos(t), (b - w) * np.sin(t)], axis=1))
     assert naive_wall.min() < 0.9 * w
 
 
