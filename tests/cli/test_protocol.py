@@ -20,6 +20,7 @@ def _json(args: list[str]) -> dict:
     return json.loads(result.stdout)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("mesh", "depth_mm"),
     [
@@ -40,6 +41,7 @@ def test_closed_form_depths_through_json(
     assert data["hydrolysis"]["total_min"] == pytest.approx(expected_min, rel=0.02)
 
 
+@pytest.mark.slow
 def test_preset_actuator_through_json_and_files(tmp_path: Path) -> None:
     md, svg = tmp_path / "p.md", tmp_path / "p.svg"
     data = _json(

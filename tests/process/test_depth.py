@@ -58,14 +58,22 @@ def test_preset_actuator_is_set_by_its_end_blocks(actuator: Part) -> None:
 @given(
     sizes=st.tuples(*(st.floats(0.5, 12.0) for _ in range(3))),
     shift=st.tuples(*(st.floats(-50, 50) for _ in range(3))),
+    angles=st.tuples(*(st.floats(0.0, 2 * np.pi) for _ in range(3))),
 )
 def test_any_box_needs_half_its_smallest_side(
-    sizes: tuple[float, float, float], shift: tuple[float, float, float]
+    sizes: tuple[float, float, float],
+    shift: tuple[float, float, float],
+    angles: tuple[float, float, float],
 ) -> None:
-    box = trimesh.creation.box(sizes)
-    box.apply_translation(shift)
+    pose = trimesh.transformations.translation_matrix(shift) @ (
+        trimesh.transformations.euler_matrix(*angles)
+    )
+    box = trimesh.creation.box(sizes, transform=pose)
     result = penetration_depth(box)
     assert result.depth_mm == pytest.approx(min(sizes) / 2, rel=0.02)
+    # The reported point is inside, at least the depth away from every face.
+    local = trimesh.transform_points(np.array([result.deepest_point_mm]), np.linalg.inv(pose))[0]
+    assert np.all(np.abs(local) <= np.array(sizes) / 2 - result.depth_mm + 1e-6)
     assert result.depth_mm <= min(sizes) / 2 + 1e-9  # a certified inscribed ball, never more
 
 

@@ -73,6 +73,7 @@ def robot_protocol(xr_resin: Material, recipe: ChemistryRecipe) -> Protocol:
     return plan_protocol(load_input("crawler-lbbl"), xr_resin, recipe)
 
 
+@pytest.mark.slow
 def test_robot_shares_one_bath(robot_protocol: Protocol) -> None:
     plan = robot_protocol
     counts = {p.part.kind: p.count for p in plan.parts}
@@ -86,6 +87,7 @@ def test_robot_shares_one_bath(robot_protocol: Protocol) -> None:
     assert plan.plating.plated_area_mm2 == pytest.approx(area)
 
 
+@pytest.mark.slow
 def test_robot_wiring_numbers_every_module(robot_protocol: Protocol) -> None:
     plan = robot_protocol
     modules = [w.module for w in plan.wiring]
