@@ -105,11 +105,18 @@ def _as_bytes(data: object) -> bytes:
 def assembly_file(
     name: str, parts: dict[str, Part], modules: list[tuple[str, str, np.ndarray]]
 ) -> dict[str, bytes]:
-    """``<name>.3mf``: each distinct part once as an object, one build item per module."""
+    """``<name>.3mf``: each distinct part once as an object, one build item per module.
+
+    Objects are named after their parts (``linear-actuator``), items ``<k>-<letter>-<part>``.
+    """
+    names = [part.name for part in parts.values()]
+    unique = len(set(names)) == len(names)
+    label = {key: (part.name if unique else key) for key, part in parts.items()}
+    meshes = {label[key]: part.mesh for key, part in parts.items()}
     items = [
-        (f"{k}-{letter}-{part}", part, matrix) for k, (letter, part, matrix) in enumerate(modules)
+        (f"{k}-{letter}-{label[key]}", label[key], matrix)
+        for k, (letter, key, matrix) in enumerate(modules)
     ]
-    meshes = {part_name: part.mesh for part_name, part in parts.items()}
     return {f"{name}.3mf": threemf_bytes(meshes, items)}
 
 
