@@ -110,7 +110,7 @@ app.add_typer(identify_app, name="identify")
 
 
 def _pm(value: float, error: float, scale: float, unit: str, digits: int = 4) -> str:
-    return f"{value * scale:.{digits}g} +/- {error * scale:.2g} {unit}"
+    return f"{value * scale:#.{digits}g} +/- {error * scale:.2g} {unit}"
 
 
 @identify_app.command("step")
@@ -124,7 +124,11 @@ def identify_step_command(
     ),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
-    """Fit R and C to a step response (Eqs. 7-8): both (R + R_e) C and RC are reported."""
+    """Fit R and C to a step response (paper Eqs 7-8); reports (R + R_e) C and RC.
+
+    DATA.csv holds the voltage across the series resistor R_e after a step of --step-v volts,
+    t = 0 at the step (earlier samples are ignored).
+    """
     columns = read_columns(data, [time_column, voltage_column])
     fit = identify_step(columns[time_column], columns[voltage_column], re_ohm, step_v)
     if as_json:
@@ -169,7 +173,11 @@ def identify_frequency_command(
     ),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
-    """Fit effective mass and damping to a frequency response, stiffness given (Fig. 5b2)."""
+    """Fit effective mass and damping to a frequency response, stiffness given (Fig 5b2).
+
+    DATA.csv holds the magnitude of displacement per force (m/N) or per voltage (m/V) and,
+    optionally, the phase (deg) at each frequency (Hz).
+    """
     if input_kind not in ("force", "voltage"):
         raise SpecError(f"--input must be 'force' or 'voltage', got {input_kind!r}")
     if input_kind == "voltage" and rc_s is None:

@@ -6,28 +6,35 @@ numbers ``b/k ~ c/k ~ 0.5 ms`` and ``sqrt(m/k) ~ 3 ms``, against a drive period 
 the displacements into the mass centre X and internal displacements d,
 ``x = X 1 + d`` with ``sum_j m_j d_j = 0``.
 
-1. *Internal balance.* On the slow time scale the springs carry the actuator forces:
-   ``K d = B1 F - [M x'' + (B + C) x']``. The bracket is smaller than the spring forces by
-   ``w c / k``, ``w b / k`` and ``w^2 m / k`` (~1e-4 and ~1e-6 at 0.05 Hz), so to that order
-   ``K d = B1 F``: body i's extension is ``d_{i+1} - d_i = F_i / k_i = alpha_i q_i / k_i``,
-   and d follows in closed form from the closed-form charges (``electrical.py``).
+1. *Internal balance.* The springs carry the actuator forces less what the nodes' inertia,
+   friction and dampers take: ``K d = B1 F - [M x'' + (B + C) x']``. The bracket is smaller
+   than the spring forces by ``w c / k``, ``w b / k`` (~1e-4) and ``w^2 m / k`` (~1e-6) at
+   0.05 Hz. Leading order: ``K d0 = B1 F``, body i's extension ``F_i / k_i = alpha_i q_i / k_i``,
+   in closed form from the closed-form charges (``electrical.py``). First order: on a chain,
+   body i's spring carries the load summed over nodes 0..i, so the extension correction is
+   ``e1_i = sum_{j<=i} [m_j X'' + c_j (X' + d0_j') + (B d0')_j] / k_i`` (the m d0'' part is
+   second order and dropped).
 2. *Rigid mode, kept exactly.* Summing Eq. 6 over all nodes cancels every internal force
-   (``1^T B = 1^T K = 1^T B1 = 0``), leaving
-   ``M_tot X'' = -sum_j c_j(t) (X' + d_j')``. This mode is *not* fast when the legs are open:
-   ``M_tot / sum_j c_j`` reaches ~0.4 s for LBBL, so inertia is kept. With ``V = X'``,
-   ``S(t) = sum_j c_j(t)`` and ``h(t) = sum_j c_j(t) d_j'(t)``, it is the scalar linear ODE
+   (``1^T B = 1^T K = 1^T B1 = 0``), leaving ``M_tot X'' = -sum_j c_j(t) (X' + d_j')``. This
+   mode is *not* fast when the legs are open (``M_tot / sum_j c_j`` reaches ~0.4 s for LBBL),
+   so inertia is kept: with ``V = X'``, ``S(t) = sum_j c_j``, ``h(t) = sum_j c_j d_j'``,
 
-       V' = -a(t) V + u(t),      a = S / M_tot,   u = -h / M_tot,   V(0) = 0 (from rest).
+       V' = -a(t) V + u(t),      a = S / M_tot,   u = -h / M_tot.
 
-3. *Exact-in-the-step integration.* On each step of a uniform grid, a is held at the mean of
-   its end values and u is linear; that linear ODE is solved exactly with the phi functions
-   ``phi_k(z)`` (z = -a dt) for V and for its integral X (a second-order exponential
-   integrator that stays stable however fast the legs grip).
+   It is solved twice: with d0 (to get V and X'' for e1), then with d0 + d1.
+3. *Initial layer.* The robot starts at rest with d = 0, which is off the corrected manifold
+   by d1(0); in the millisecond layer the friction impulse ``sum_j c_j d1_j(0)`` goes missing
+   from the rigid mode, so the outer solution starts from ``M_tot V(0) = -sum_j c_j d1_j(0)``
+   (this removed a constant offset of the mass centre that dominated the remaining error).
+4. *Exact-in-the-step integration.* On each step a is held at the mean of its end values and
+   u is linear; that ODE is solved exactly with the phi functions (``phi_k(z)``, z = -a dt)
+   for V and for its integral X: second order, stable however fast the legs grip. Two grids
+   (h, 2h) and Richardson extrapolation remove the h^2 term (:func:`simulate_fast`).
 
 The speed is the mean node displacement at the end over the duration, as in the reference:
-``X(T) + mean_j d_j(T)`` (X(0) = 0 and d(0) = 0 because q(0) = 0). Work is vectorised over
-gaits (chunks of gaits, time loop of two multiply-adds per step); the reference simulator is
-``reference.py``, and tests and ``benchmarks/dynamics.py`` check the two agree within 1 %.
+``X(T) + mean_j d_j(T)`` (X(0) = 0 and the nodes start at 0). Work is vectorised over gaits
+(chunks, arrays (n_t, n_gaits), a time loop of two multiply-adds per step). Measured against
+the reference: ``tests/dynamics/test_fast.py`` and ``benchmarks/dynamics.py``.
 """
 
 from __future__ import annotations
@@ -44,7 +51,7 @@ from ipmcfab.dynamics.statespace import chain_laplacian
 
 __all__ = [
     "FastResult",
-    "DEFAULT_STEP_S",
+    "STEPS_PER_PERIOD",
     "GAIT_CHUNK",
     "phi_functions",
     "internal_displacement_matrix",
@@ -53,9 +60,11 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 
-#: Time step of the fast simulator (s), from a convergence study against the reference on 30
-#: random gaits per chain: worst relative speed error 0.04 % at 0.05 s (0.12 % at 0.1 s).
-DEFAULT_STEP_S = 0.05
+#: Fine steps per drive period (0.1 s at 0.05 Hz), from a convergence study against the
+#: reference on 30 random gaits per chain: with Richardson extrapolation over 0.1 s and 0.2 s
+#: the worst relative speed error is 3e-5 (LBBL) and 1.1e-4 (LBLBL); a single run at 0.05 s
+#: gives 2.6e-4 and 2.1e-4 for a third more work.
+STEPS_PER_PERIOD = 200
 #: Gaits simulated at once: small enough for the chunk's arrays to stay in cache.
 GAIT_CHUNK = 512
 _M_S_TO_CM_MIN = 6000.0
@@ -130,8 +139,9 @@ def _rigid_mode(
     u: FloatArray,
     step_s: float,
     centre: Literal["none", "end", "all"] = "all",
+    initial_velocity: FloatArray | float = 0.0,
 ) -> tuple[FloatArray, FloatArray]:
-    """Integrate ``V' = -a V + u`` from V = X = 0 on the grid.
+    """Integrate ``V' = -a V + u`` from ``V = initial_velocity``, X = 0 on the grid.
 
     Args:
         phis: :func:`phi_functions` of ``-a dt`` on each step, each (n_t - 1, g).
@@ -147,7 +157,7 @@ def _rigid_mode(
     # Only V recurs; X is a sum once V is known.
     gain_v = step_s * (phi1 * u[:-1] + phi2 * du)
     velocity = np.empty_like(u)
-    velocity[0] = 0.0
+    velocity[0] = initial_velocity
     for k in range(u.shape[0] - 1):
         np.multiply(decay[k], velocity[k], out=velocity[k + 1])
         velocity[k + 1] += gain_v[k]
@@ -237,7 +247,13 @@ def _chunk(
         ext1_rate.append(np.gradient(ext1, step_s, axis=0))
         ext1_all.append(ext1)
     h1 = sum(cw[i] * ext1_rate[i] for i in range(n_b))
-    velocity, centre = _rigid_mode(phis, u0 - h1 / total_mass, step_s, "all" if keep else "end")
+    # Initial layer: the chain starts at rest with d = 0, off the corrected manifold by d1(0).
+    # Over the ms-long layer the friction impulse sum_j c_j d1_j(0) is lost from the rigid mode,
+    # so the outer solution starts with M_tot V(0) = -sum_j c_j d1_j(0).
+    v_start = -sum(cw[i][0] * ext1_all[i][0] for i in range(n_b)) / total_mass
+    velocity, centre = _rigid_mode(
+        phis, u0 - h1 / total_mass, step_s, "all" if keep else "end", v_start
+    )
     ext1_end = np.array([e[-1] for e in ext1_all])
     ext_end = np.array([gain[i] * charge(i)[-1] for i in range(n_b)]) + ext1_end  # (n_b, g)
     mean_internal_end = shape.mean(axis=0) @ ext_end
@@ -250,39 +266,19 @@ def _chunk(
     return _Chunk(speed, position.transpose(1, 0, 2), charges.transpose(1, 0, 2))
 
 
-def simulate_fast(
+def _run_grid(
     model: ChainModel,
-    phases_deg: FloatArray,
-    amplitude_v: float | FloatArray = 3.0,
-    frequency_hz: float = 0.05,
-    duration_s: float = 60.0,
-    step_s: float = DEFAULT_STEP_S,
-    trajectories: bool = False,
+    coeffs: ChargeCoefficients,
+    amplitude: FloatArray,
+    duration_s: float,
+    n_steps: int,
+    trajectories: bool,
 ) -> FastResult:
-    """Run the reduced model for a batch of gaits from rest.
-
-    Args:
-        model: the chain.
-        phases_deg: (n_gaits, n_a) or (n_a,) drive phases (deg), bodies then legs.
-        amplitude_v: scalar, (n_a,) or (n_gaits, n_a) drive amplitudes (V), positive.
-        frequency_hz: drive frequency (Hz).
-        duration_s: run length (s); the grid step is adjusted down to divide it evenly.
-        step_s: largest time step (s).
-        trajectories: also return positions and charges on the grid (memory grows with
-            n_gaits x n_t).
-
-    Returns:
-        A :class:`FastResult`.
-    """
-    phases, amplitude = _normalise(model, phases_deg, amplitude_v)
-    n_steps = max(int(np.ceil(duration_s / step_s)), 1)
+    """Every chunk of gaits on one uniform grid of ``n_steps`` steps."""
     time_s = np.linspace(0.0, float(duration_s), n_steps + 1)
     dt = float(duration_s) / n_steps
-    coeffs = charge_coefficients(
-        np.deg2rad(phases), amplitude, frequency_hz, model.resistance_ohm, model.capacitance_f
-    )
     speeds, positions, charges = [], [], []
-    for start in range(0, phases.shape[0], GAIT_CHUNK):
+    for start in range(0, amplitude.shape[0], GAIT_CHUNK):
         part = slice(start, start + GAIT_CHUNK)
         chunk_coeffs = ChargeCoefficients(
             sin_c=coeffs.sin_c[part],
@@ -300,3 +296,53 @@ def simulate_fast(
     return FastResult(
         np.concatenate(speeds), time_s, np.concatenate(positions), np.concatenate(charges)
     )
+
+
+def simulate_fast(
+    model: ChainModel,
+    phases_deg: FloatArray,
+    amplitude_v: float | FloatArray = 3.0,
+    frequency_hz: float = 0.05,
+    duration_s: float = 60.0,
+    step_s: float | None = None,
+    trajectories: bool = False,
+    extrapolate: bool = True,
+) -> FastResult:
+    """Run the reduced model for a batch of gaits from rest.
+
+    The integrator is second order in the step. By default the run is made on two grids,
+    ``h`` and ``2 h``, and combined by Richardson extrapolation, ``(4 S_h - S_2h) / 3``, which
+    removes the h^2 error term: on 30 random gaits per chain it is both cheaper and about ten
+    times more accurate than a single run at h / 2 (module docstring, test_fast.py).
+
+    Args:
+        model: the chain.
+        phases_deg: (n_gaits, n_a) or (n_a,) drive phases (deg), bodies then legs.
+        amplitude_v: scalar, (n_a,) or (n_gaits, n_a) drive amplitudes (V), positive.
+        frequency_hz: drive frequency (Hz).
+        duration_s: run length (s).
+        step_s: the fine step h (s); default one :data:`STEPS_PER_PERIOD`-th of the drive
+            period (0.1 s at 0.05 Hz), adjusted down so that 2 h divides the duration.
+        trajectories: also return positions and charges (on the coarse grid 2 h when
+            extrapolating, where both runs have samples; memory grows with n_gaits x n_t).
+        extrapolate: combine the two grids (default) or run once at ``step_s``.
+
+    Returns:
+        A :class:`FastResult`.
+    """
+    phases, amplitude = _normalise(model, phases_deg, amplitude_v)
+    step = step_s if step_s is not None else 1.0 / (float(frequency_hz) * STEPS_PER_PERIOD)
+    coeffs = charge_coefficients(
+        np.deg2rad(phases), amplitude, frequency_hz, model.resistance_ohm, model.capacitance_f
+    )
+    if not extrapolate:
+        n_steps = max(int(np.ceil(duration_s / step)), 1)
+        return _run_grid(model, coeffs, amplitude, duration_s, n_steps, trajectories)
+    n_coarse = max(int(np.ceil(duration_s / (2 * step))), 1)
+    fine = _run_grid(model, coeffs, amplitude, duration_s, 2 * n_coarse, trajectories)
+    coarse = _run_grid(model, coeffs, amplitude, duration_s, n_coarse, trajectories)
+    speed = (4 * fine.speed_cm_min - coarse.speed_cm_min) / 3
+    if not trajectories:
+        return FastResult(speed, np.empty((0,)), np.empty((0,)), np.empty((0,)))
+    position = (4 * fine.position_m[:, ::2] - coarse.position_m) / 3
+    return FastResult(speed, coarse.time_s, position, coarse.charge_c)

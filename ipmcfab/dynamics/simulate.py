@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ipmcfab.dynamics.chain import ChainModel, actuator_names
-from ipmcfab.dynamics.fast import DEFAULT_STEP_S, simulate_fast
+from ipmcfab.dynamics.fast import simulate_fast
 from ipmcfab.dynamics.reference import simulate_reference
 from ipmcfab.errors import SpecError
 
@@ -106,7 +106,7 @@ def simulate_speeds(
     amplitude_v: float | ArrayLike = DEFAULT_AMPLITUDE_V,
     frequency_hz: float = DEFAULT_FREQUENCY_HZ,
     duration_s: float = DEFAULT_DURATION_S,
-    step_s: float = DEFAULT_STEP_S,
+    step_s: float | None = None,
 ) -> FloatArray:
     """Crawling speeds of many gaits at once (the fast simulator), from rest.
 
@@ -117,7 +117,7 @@ def simulate_speeds(
         amplitude_v: scalar, (n_actuators,) or (n_gaits, n_actuators) amplitudes (V), > 0.
         frequency_hz: drive frequency (Hz).
         duration_s: run length (s).
-        step_s: the fast simulator's time step (s).
+        step_s: the fast simulator's fine time step (s); default 1/200 of the drive period.
 
     Returns:
         (n_gaits,) speeds in cm/min (mean node displacement over the duration; positive is

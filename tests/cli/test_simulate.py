@@ -51,6 +51,8 @@ def test_plot_is_written(tmp_path: Path) -> None:
         (["LBBL", "--phases", "0,x,270,90"], "comma-separated numbers"),
         (["LBBL", "--phases", "0,0,270,90", "--amplitude-v", "-3"], "positive"),
         (["LBBL", "--phases", "0,0,270,90", "--duration-s", "0"], "duration_s"),
+        (["LBBL", "--phases", "0,0,270,90", "--frequency-hz", "0"], "frequency_hz"),
+        (["LBBL", "--phases", "0,0,270,90", "--amplitude-v", "3,3"], "amplitude_v"),
         (["LBBL", "--phases", "0,0,270,90", "--method", "euler"], "--method"),
         (["gripper", "--phases", "0"], "not a robot spec"),
         (["LBBL", "--phases", "0,0,270,90", "--plot", "out.jpg"], "PNG"),
@@ -64,9 +66,7 @@ def test_bad_input_is_one_line_exit_2(args: list[str], fragment: str) -> None:
     assert "Traceback" not in result.stderr
 
 
-def test_robot_spec_with_non_positive_parameter_is_refused(tmp_path: Path) -> None:
-    table = tmp_path / "table.toml"
-    table.write_text("[body-one]\nresistance_ohm = 140\ncapacitance_mf = -16\n")
+def test_invalid_robot_spec_is_refused(tmp_path: Path) -> None:
     spec = tmp_path / "robot.toml"
     spec.write_text('kind = "robot"\nname = "r"\nchain = "LBBL"\nmodule_gap_mm = -1\n')
     result = runner.invoke(app, ["simulate", str(spec), "--phases", "0,0,270,90"])

@@ -75,3 +75,22 @@ def test_spec_actuator_choice_is_used() -> None:
     m = model_for_robot(spec)
     np.testing.assert_allclose(m.resistance_ohm, [260, 140, 170, 170])
     np.testing.assert_allclose(m.node_mass_kg, [1.2e-3, 1.7e-3, 1.4e-3])
+
+
+def test_estimate_parameters_come_from_the_estimate_package(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import ipmcfab.estimate as estimate
+
+    calls = []
+    measured = measured_parameters("LBBL", leg_names=("leg-two", "leg-two"))
+
+    def fake_robot_parameters(spec: RobotSpec, path: object) -> object:
+        calls.append((spec.name, path))
+        return measured
+
+    monkeypatch.setattr(estimate, "robot_parameters", fake_robot_parameters)
+    spec = RobotSpec(kind="robot", name="est", chain="LBBL", parameters="estimate")
+    m = model_for_robot(spec, "robot.toml")
+    assert calls == [("est", "robot.toml")]
+    np.testing.assert_allclose(m.resistance_ohm[2:], [170, 170])

@@ -16,17 +16,19 @@ from ipmcfab.dynamics.reference import simulate_reference
 
 
 @pytest.mark.parametrize(
-    ("chain", "paper_gait"), [("LBBL", PAPER_LBBL_PHASES_DEG), ("LBLBL", PAPER_LBLBL_PHASES_DEG)]
+    ("chain", "gaits"),
+    [("LBBL", [(10.0, 200.0, 40.0, 300.0)]), ("LBLBL", [PAPER_LBLBL_PHASES_DEG])],
 )
-def test_fast_agrees_with_reference(chain: str, paper_gait: tuple[float, ...]) -> None:
+def test_fast_agrees_with_reference(chain: str, gaits: list[tuple[float, ...]]) -> None:
+    """The LBBL paper gait is compared in test_calibration.py."""
     model = model_for_robot(chain)
     rng = np.random.default_rng(7)
-    phases = np.vstack([paper_gait, rng.uniform(0, 360, (2, model.n_actuators))])
+    phases = np.vstack([*gaits, rng.uniform(0, 360, (1, model.n_actuators))])
     fast = simulate_fast(model, phases).speed_cm_min
     reference = np.array([simulate_reference(model, p, rtol=1e-7).speed_cm_min for p in phases])
     np.testing.assert_allclose(fast, reference, rtol=0.01)
     # Much tighter in fact; the loose bound is the issue's requirement.
-    assert np.max(np.abs(fast - reference)) < 1e-3 * np.max(np.abs(reference))
+    assert np.max(np.abs(fast - reference)) < 2e-4 * np.max(np.abs(reference))
 
 
 def test_batch_equals_single_runs_and_amplitude_forms() -> None:
@@ -40,6 +42,16 @@ def test_batch_equals_single_runs_and_amplitude_forms() -> None:
     per_actuator = simulate_fast(model, phases, np.full(4, 2.0)).speed_cm_min
     scalar = simulate_fast(model, phases, 2.0).speed_cm_min
     np.testing.assert_allclose(per_actuator, scalar, rtol=1e-12)
+
+
+def test_extrapolation_improves_on_a_single_grid() -> None:
+    model = model_for_robot("LBBL")
+    gait = np.array([[10.0, 200.0, 40.0, 300.0]])
+    default = simulate_fast(model, gait).speed_cm_min[0]
+    fine = simulate_fast(model, gait, step_s=0.01, extrapolate=False).speed_cm_min[0]
+    single = simulate_fast(model, gait, step_s=0.1, extrapolate=False).speed_cm_min[0]
+    # Richardson over 0.1/0.2 s lands closer to a 0.01 s run than 0.1 s alone does.
+    assert abs(default - fine) < 0.2 * abs(single - fine)
 
 
 def test_speed_is_linear_in_alpha() -> None:
