@@ -1,9 +1,11 @@
 """A small 3MF (3D Manufacturing Format core spec) writer and reader.
 
 trimesh's own 3MF support needs networkx and lxml, which ipmcfab does not depend on; a 3MF file
-is a zip of XML, which the standard library handles. The writer puts each distinct mesh in one
-``<object>`` and each placed instance in a ``<build><item>`` with its 3x4 transform, so an
-assembly keeps one object per module. The reader applies the item transforms.
+is a zip of XML, which the standard library handles. The writer stores each distinct mesh once
+as a mesh ``<object>``, then one ``<object>`` per placed module holding a ``<component>`` that
+refers to its mesh with the module's 3x4 transform, and one ``<build><item>`` per module: an
+assembly keeps one object per module without repeating meshes. The reader resolves
+components and transforms.
 """
 
 from __future__ import annotations
@@ -41,10 +43,33 @@ _RELS = (
 
 
 def _transform_text(matrix: np.ndarray) -> str:
-    # 3MF stores the 3x4 matrix column-major-by-row: m00 m01 m02 m10 ... m32 for row vectors.
+    # 3MF uses row vectors: p' = [x y z 1] M with M 4x3, so M's first rows are R^T, then t.
     m = np.asarray(matrix, dtype=float)
     values = np.vstack([m[:3, :3].T, m[:3, 3]]).ravel()
     return " ".join(f"{v:.9g}" for v in values)
+
+
+def _transform_matrix(text: str | None, scale: float) -> np.ndarray:
+    matrix = np.eye(4)
+    if text:
+        values = np.array([float(v) for v in text.split()], dtype=float).reshape(4, 3)
+        matrix[:3, :3] = values[:3].T
+        matrix[:3, 3] = values[3] * scale
+    return matrix
+
+
+def _mesh_element(parent: ElementTree.Element, mesh: trimesh.Trimesh) -> None:
+    mesh_el = ElementTree.SubElement(parent, f"{{{_NS}}}mesh")
+    vertices = ElementTree.SubElement(mesh_el, f"{{{_NS}}}vertices")
+    for x, y, z in np.asarray(mesh.vertices, dtype=float):
+        ElementTree.SubElement(
+            vertices, f"{{{_NS}}}vertex", {"x": f"{x:.9g}", "y": f"{y:.9g}", "z": f"{z:.9g}"}
+        )
+    triangles = ElementTree.SubElement(mesh_el, f"{{{_NS}}}triangles")
+    for a, b, c in np.asarray(mesh.faces, dtype=np.int64):
+        ElementTree.SubElement(
+            triangles, f"{{{_NS}}}triangle", {"v1": str(a), "v2": str(b), "v3": str(c)}
+        )
 
 
 def threemf_bytes(
@@ -52,8 +77,8 @@ def threemf_bytes(
 ) -> bytes:
     """Encode meshes and their placements as a 3MF file.
 
-    objects : name -> mesh (mm). items : (item name, object name, (4, 4) transform) per placed
-    instance. Returns the bytes of the zip.
+    objects : name -> mesh (mm), each stored once. items : (module name, object name, (4, 4)
+    transform) per placed module; each becomes an object of its own. Returns the zip's bytes.
     """
     ElementTree.register_namespace("", _NS)
     model = ElementTree.Element(f"{{{_NS}}}model", {"unit": "millimeter"})
@@ -64,28 +89,26 @@ def threemf_bytes(
         obj = ElementTree.SubElement(
             resources, f"{{{_NS}}}object", {"id": str(number), "name": name, "type": "model"}
         )
-        mesh_el = ElementTree.SubElement(obj, f"{{{_NS}}}mesh")
-        vertices = ElementTree.SubElement(mesh_el, f"{{{_NS}}}vertices")
-        for x, y, z in np.asarray(mesh.vertices, dtype=float):
-            ElementTree.SubElement(
-                vertices, f"{{{_NS}}}vertex", {"x": f"{x:.9g}", "y": f"{y:.9g}", "z": f"{z:.9g}"}
-            )
-        triangles = ElementTree.SubElement(mesh_el, f"{{{_NS}}}triangles")
-        for a, b, c in np.asarray(mesh.faces, dtype=np.int64):
-            ElementTree.SubElement(
-                triangles, f"{{{_NS}}}triangle", {"v1": str(a), "v2": str(b), "v3": str(c)}
-            )
-    build = ElementTree.SubElement(model, f"{{{_NS}}}build")
-    for item_name, object_name, matrix in items:
+        _mesh_element(obj, mesh)
+    build = ElementTree.Element(f"{{{_NS}}}build")
+    for number, (item_name, object_name, matrix) in enumerate(items, start=len(objects) + 1):
         if object_name not in ids:
             raise ValueError(f"item {item_name!r} names unknown object {object_name!r}")
+        module = ElementTree.SubElement(
+            resources,
+            f"{{{_NS}}}object",
+            {"id": str(number), "name": item_name, "type": "model"},
+        )
+        components = ElementTree.SubElement(module, f"{{{_NS}}}components")
         ElementTree.SubElement(
-            build,
-            f"{{{_NS}}}item",
+            components,
+            f"{{{_NS}}}component",
             {"objectid": ids[object_name], "transform": _transform_text(matrix)},
         )
-        # 3MF core has no item name attribute; keep the module name as partnumber.
-        build[-1].set("partnumber", item_name)
+        ElementTree.SubElement(
+            build, f"{{{_NS}}}item", {"objectid": str(number), "partnumber": item_name}
+        )
+    model.append(build)
     xml = ElementTree.tostring(model, encoding="utf-8", xml_declaration=True)
     buffer = io.BytesIO()
     with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
@@ -96,7 +119,7 @@ def threemf_bytes(
 
 
 def read_threemf(path: str | Path) -> list[tuple[str, trimesh.Trimesh]]:
-    """Read every build item of a 3MF file as (name, mesh in mm with its transform applied)."""
+    """Read every build item of a 3MF file as (name, mesh in mm with its transforms applied)."""
     path = Path(path)
     try:
         with zipfile.ZipFile(path) as archive:
@@ -111,46 +134,63 @@ def read_threemf(path: str | Path) -> list[tuple[str, trimesh.Trimesh]]:
     scale = {"micron": 1e-3, "millimeter": 1.0, "centimeter": 10.0, "meter": 1000.0}.get(
         root.get("unit", "millimeter"), 1.0
     )
-    meshes: dict[str, tuple[str, trimesh.Trimesh]] = {}
-    for obj in root.iterfind(f"{prefix}resources/{prefix}object", ns):
+    elements = {
+        str(obj.get("id")): obj for obj in root.iterfind(f"{prefix}resources/{prefix}object", ns)
+    }
+
+    def resolve(key: str, depth: int = 0) -> trimesh.Trimesh:
+        if key not in elements or depth > 16:
+            raise MeshError(f"{path}: refers to missing (or cyclic) object {key}")
+        obj = elements[key]
         mesh_el = obj.find(f"{prefix}mesh", ns)
-        if mesh_el is None:
-            continue
-        vertices = np.array(
-            [
-                [float(v.get("x", 0)), float(v.get("y", 0)), float(v.get("z", 0))]
-                for v in mesh_el.iterfind(f"{prefix}vertices/{prefix}vertex", ns)
-            ],
-            dtype=float,
-        ).reshape(-1, 3)
-        faces = np.array(
-            [
-                [int(t.get("v1", 0)), int(t.get("v2", 0)), int(t.get("v3", 0))]
-                for t in mesh_el.iterfind(f"{prefix}triangles/{prefix}triangle", ns)
-            ],
-            dtype=np.int64,
-        ).reshape(-1, 3)
-        if faces.size and (faces.max() >= len(vertices) or faces.min() < 0):
-            raise MeshError(f"{path}: object {obj.get('id')} has a triangle index out of range")
-        name = obj.get("name") or f"object-{obj.get('id')}"
-        meshes[str(obj.get("id"))] = (name, trimesh.Trimesh(vertices * scale, faces, process=False))
+        if mesh_el is not None:
+            return _read_mesh(mesh_el, prefix, ns, scale, path, key)
+        parts = []
+        for comp in obj.iterfind(f"{prefix}components/{prefix}component", ns):
+            child = resolve(str(comp.get("objectid")), depth + 1).copy()
+            child.apply_transform(_transform_matrix(comp.get("transform"), scale))
+            parts.append(child)
+        if not parts:
+            raise MeshError(f"{path}: object {key} has neither a mesh nor components")
+        joined = trimesh.util.concatenate(parts) if len(parts) > 1 else parts[0]
+        if not isinstance(joined, trimesh.Trimesh):
+            raise MeshError(f"{path}: object {key} holds no triangles")
+        return joined
+
     result = []
     for item in root.iterfind(f"{prefix}build/{prefix}item", ns):
         key = str(item.get("objectid"))
-        if key not in meshes:
-            raise MeshError(f"{path}: build item refers to missing object {key}")
-        name, mesh = meshes[key]
-        placed = mesh.copy()
-        text = item.get("transform")
-        if text:
-            values = np.array([float(v) for v in text.split()], dtype=float).reshape(4, 3)
-            matrix = np.eye(4)
-            matrix[:3, :3] = values[:3].T
-            matrix[:3, 3] = values[3] * scale
-            placed.apply_transform(matrix)
-        result.append((item.get("partnumber") or name, placed))
+        placed = resolve(key).copy()
+        placed.apply_transform(_transform_matrix(item.get("transform"), scale))
+        name = item.get("partnumber") or elements[key].get("name") or f"object-{key}"
+        result.append((name, placed))
     if not result:
-        result = list(meshes.values())
-    if not result:
-        raise MeshError(f"{path}: 3MF holds no mesh")
+        raise MeshError(f"{path}: 3MF has no build items")
     return result
+
+
+def _read_mesh(
+    mesh_el: ElementTree.Element,
+    prefix: str,
+    ns: dict[str, str],
+    scale: float,
+    path: Path,
+    key: str,
+) -> trimesh.Trimesh:
+    vertices = np.array(
+        [
+            [float(v.get("x", 0)), float(v.get("y", 0)), float(v.get("z", 0))]
+            for v in mesh_el.iterfind(f"{prefix}vertices/{prefix}vertex", ns)
+        ],
+        dtype=float,
+    ).reshape(-1, 3)
+    faces = np.array(
+        [
+            [int(t.get("v1", 0)), int(t.get("v2", 0)), int(t.get("v3", 0))]
+            for t in mesh_el.iterfind(f"{prefix}triangles/{prefix}triangle", ns)
+        ],
+        dtype=np.int64,
+    ).reshape(-1, 3)
+    if faces.size and (faces.max() >= len(vertices) or faces.min() < 0):
+        raise MeshError(f"{path}: object {key} has a triangle index out of range")
+    return trimesh.Trimesh(vertices * scale, faces, process=False)

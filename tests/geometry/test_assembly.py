@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import zipfile
 from pathlib import Path
+from xml.etree import ElementTree
 
 import manifold3d
 import numpy as np
@@ -106,6 +108,12 @@ def test_threemf_has_one_object_per_module(tmp_path: Path) -> None:
     data = assembly_file(robot.name, robot.parts, robot.modules)
     path = tmp_path / "robot.3mf"
     path.write_bytes(data["crawler-lblbl.3mf"])
+    with zipfile.ZipFile(path) as archive:
+        model = ElementTree.fromstring(archive.read("3D/3dmodel.model"))
+    objects = [el for el in model.iter() if el.tag.endswith("}object")]
+    meshes = [o.get("name") for o in objects if any(c.tag.endswith("}mesh") for c in o)]
+    assert sorted(meshes) == ["gripper", "linear-actuator"]  # each distinct part stored once
+    assert len(objects) - len(meshes) == 5  # and one object per module
     items = read_threemf(path)
     assert len(items) == 5
     volumes = [mesh.volume for _, mesh in items]
