@@ -48,7 +48,7 @@ class SliceSettings(Spec):
         default=0.1, ge=0, le=1, description="Infill overlap with the innermost loop (x width)."
     )
     edge_compensation: float = Field(
-        default=0.2,
+        default=0.25,
         ge=0,
         le=1,
         description="Share of the rounded-side loss h(1 - pi/4) added to outline beads' width.",

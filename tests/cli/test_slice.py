@@ -1,0 +1,87 @@
+"""`ipmcfab slice` and `ipmcfab gcode-info` through the CLI: outputs and one-line errors."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+from typer.testing import CliRunner
+
+from ipmcfab.cli import app
+
+runner = CliRunner()
+
+
+@pytest.fixture()
+def box_stl(tmp_path: Path) -> Path:
+    path = tmp_path / "box.stl"
+    trimesh.creation.box([6.0, 4.0, 1.0]).export(path)
+    return path
+
+
+def test_slice_writes_gcode_preview_and_summary(tmp_path: Path, box_stl: Path) -> None:
+    out, png = tmp_path / "box.gcode", tmp_path / "box.png"
+    r = runner.invoke(app, ["slice", str(box_stl), "-o", str(out), "--preview", str(png), "--quiet",
+                            "--layer-height-mm", "0.2", "--set", "perimeters=3"])
+    assert r.exit_code == 0, r.stderr
+    assert out.read_text().count(";LAYER:") == 5
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "layers              5" in r.stdout and "nozzle 300 C, bed 200 C" in r.stdout
+    info = runner.invoke(app, ["gcode-info", str(out), "--json"])
+    data = json.loads(info.stdout)
+    assert data["layers"] == 5 and data["max_nozzle_temp_c"] == 300
+    assert data["part_mm3"] == pytest.approx(24.0, rel=0.03)
+
+
+def test_material_override_and_flavor(tmp_path: Path, box_stl: Path) -> None:
+    out = tmp_path / "box.gcode"
+    r = runner.invoke(app, ["slice", str(box_stl), "-o", str(out), "--quiet", "--set",
+                            "material.printing.nozzle_temp_c=310", "--set", "flavor=klipper",
+                            "--set", "relative_e=false"])
+    assert r.exit_code == 0, r.stderr
+    text = out.read_text()
+    assert "M109 S310" in text and "TURN_OFF_HEATERS" in text and "M82" in text
+
+
+def _bad(args: list[str], tmp_path: Path, match: str) -> None:
+    out = tmp_path / "bad.gcode"
+    r = runner.invoke(app, ["slice", *args, "-o", str(out), "--quiet"])
+    assert r.exit_code == 2, r.stdout + r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: ") and match in lines[0], r.stderr
+    assert not out.exists() and not list(tmp_path.glob(".bad.gcode*"))
+
+
+def test_bad_inputs_are_one_line_errors_and_write_nothing(tmp_path: Path, box_stl: Path) -> None:
+    # two loose triangles: nothing a hole filler can close
+    holey = tmp_path / "open.stl"
+    trimesh.Trimesh(vertices=np.eye(4, 3), faces=[[0, 1, 2], [0, 1, 3]]).export(holey)
+    big = tmp_path / "big.stl"
+    trimesh.creation.box([260.0, 10.0, 2.0]).export(big)
+    _bad([str(holey)], tmp_path, "watertight")
+    _bad([str(big)], tmp_path, "build volume")
+    _bad([str(box_stl), "--layer-height-mm", "0.35"], tmp_path, "0.8 x")
+    _bad([str(box_stl), "--set", "material.printing.nozzle_temp_c=340"], tmp_path, "max_nozzle_temp_c")
+    _bad([str(box_stl), "--material", "pla"], tmp_path, "unknown material")
+    _bad([str(box_stl), "--set", "perimeters=-1"], tmp_path, "perimeters")
+
+
+def test_gcode_info_errors(tmp_path: Path) -> None:
+    r = runner.invoke(app, ["gcode-info", str(tmp_path / "missing.gcode")])
+    assert r.exit_code == 2 and "no such file" in r.stderr
+    junk = tmp_path / "junk.gcode"
+    junk.write_text("not gcode\n")
+    r = runner.invoke(app, ["gcode-info", str(junk)])
+    assert r.exit_code == 2 and "no G0/G1" in r.stderr
+
+
+@pytest.mark.slow
+def test_robot_gives_one_gcode_per_distinct_part(tmp_path: Path) -> None:
+    folder = tmp_path / "robot"
+    r = runner.invoke(app, ["slice", "crawler-lbbl", "-o", str(folder), "--quiet",
+                            "--layer-height-mm", "0.3"])
+    assert r.exit_code == 0, r.stderr
+    assert sorted(p.name for p in folder.glob("*.gcode")) == ["gripper.gcode", "linear-actuator.gcode"]
