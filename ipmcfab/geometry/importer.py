@@ -1,6 +1,7 @@
 """Bringing a user's mesh in: load STL/OBJ/PLY/3MF, repair what can be repaired, check it.
 
-Repairs, in order: merge duplicate vertices, drop degenerate and duplicate faces, fill small
+A 3MF with several build items (an assembly) is read as the union of its items. Repairs, in
+order: merge duplicate vertices, drop degenerate and duplicate faces, fill small
 holes (boundary loops of at most ``max_hole_edges`` edges, closed by a fan around their
 centroid), make the winding consistent within each body, and turn inside-out bodies right way
 out. A mesh that is still not a closed, consistently wound solid of positive volume is refused
@@ -16,6 +17,7 @@ import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
+import manifold3d
 import numpy as np
 import trimesh
 from scipy.sparse import coo_matrix
@@ -45,11 +47,7 @@ def load_mesh_file(path: str | Path) -> trimesh.Trimesh:
     if not path.is_file():
         raise MeshError(f"{path}: no such file")
     if suffix == ".3mf":
-        parts = [mesh for _, mesh in read_threemf(path)]
-        joined = trimesh.util.concatenate(parts) if len(parts) > 1 else parts[0]
-        if not isinstance(joined, trimesh.Trimesh):
-            raise MeshError(f"{path}: holds no triangle mesh")
-        mesh = joined
+        mesh = _join_items([mesh for _, mesh in read_threemf(path)], path)
     else:
         try:
             loaded = trimesh.load(path, file_type=suffix[1:], force="mesh", process=False)
@@ -63,6 +61,38 @@ def load_mesh_file(path: str | Path) -> trimesh.Trimesh:
     if not np.isfinite(mesh.vertices).all():
         raise MeshError(f"{path}: the mesh has NaN or infinite vertex coordinates")
     return mesh
+
+
+def _join_items(items: list[trimesh.Trimesh], path: Path) -> trimesh.Trimesh:
+    """One mesh from a 3MF's build items: their union when each is a closed solid.
+
+    Items of an assembly touch and overlap (press fits, abutting blocks); concatenating them
+    would leave shared and crossing faces, so solids are united (manifold3d, double precision).
+    """
+    if len(items) == 1:
+        return items[0]
+    solids = []
+    for item in items:
+        welded = item.copy()
+        welded.merge_vertices()
+        solid = manifold3d.Manifold(
+            manifold3d.Mesh64(
+                vert_properties=np.ascontiguousarray(welded.vertices, dtype=np.float64),
+                tri_verts=np.ascontiguousarray(welded.faces, dtype=np.uint64),
+            )
+        )
+        if solid.status() != manifold3d.Error.NoError or solid.is_empty():
+            joined = trimesh.util.concatenate(items)
+            if not isinstance(joined, trimesh.Trimesh):
+                raise MeshError(f"{path}: holds no triangle mesh")
+            return joined
+        solids.append(solid)
+    union = manifold3d.Manifold.batch_boolean(solids, manifold3d.OpType.Add).to_mesh64()
+    return trimesh.Trimesh(
+        np.asarray(union.vert_properties, dtype=float)[:, :3],
+        np.asarray(union.tri_verts, dtype=np.int64),
+        process=False,
+    )
 
 
 def _fill_small_holes(mesh: trimesh.Trimesh, max_hole_edges: int) -> tuple[trimesh.Trimesh, int]:

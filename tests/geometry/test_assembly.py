@@ -18,6 +18,7 @@ from ipmcfab.geometry import (
     assemble_robot,
     assembly_file,
     gripper,
+    import_mesh,
     linear_actuator,
     load_input,
 )
@@ -154,3 +155,17 @@ def test_any_valid_chain_assembles(chain: str, gap: float) -> None:
         assert (solids[first] ^ solids[second]).volume() == pytest.approx(0.0, abs=1e-9)
     expected_length = len(bodies) * BODY.info["length_mm"] + (len(bodies) - 1) * gap
     assert robot.info["length_mm"] == pytest.approx(expected_length)
+
+
+def test_imported_assembly_is_the_union_of_its_modules(tmp_path: Path) -> None:
+    robot = load_input("crawler-lbbl")
+    assert isinstance(robot, Assembly)
+    path = tmp_path / "robot.3mf"
+    path.write_bytes(assembly_file(robot.name, robot.parts, robot.modules)["crawler-lbbl.3mf"])
+    part = import_mesh(path)
+    leg = robot.parts["leg"].spec
+    i, w, d, h = leg.interference_mm, leg.pocket_width_mm, leg.pocket_depth_mm, leg.pocket_height_mm
+    shell = ((w + i) * (d + i) - w * d) * h
+    total = 2 * robot.parts["body"].volume_mm3 + 2 * robot.parts["leg"].volume_mm3
+    assert part.mesh.is_watertight and part.info["bodies"] == 1
+    assert part.volume_mm3 == pytest.approx(total - 2 * shell, rel=1e-6)
