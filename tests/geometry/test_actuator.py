@@ -22,12 +22,12 @@ def spec(**fields: object) -> LinearActuatorSpec:
 
 @st.composite
 def actuator_specs(draw: st.DrawFn) -> LinearActuatorSpec:
-    """Valid specs across the ranges: from round to 1:4 ellipses, walls up to 0.9 b^2/a."""
-    a = draw(st.floats(5.0, 60.0))
-    b = a * draw(st.floats(0.25, 1.0))
+    """Valid specs across the ranges: round to 1:10 ellipses, walls 0.1 mm up to 0.9 b^2/a."""
+    a = draw(st.floats(2.0, 150.0))
+    b = a * draw(st.floats(0.1, 1.0))
     wall = max(0.1, (b * b / a) * draw(st.floats(0.01, 0.9)))
     assume(wall < 0.95 * b * b / a)
-    height = draw(st.floats(1.0, 20.0))
+    height = draw(st.floats(0.5, 50.0))
     block_width = 2 * b * draw(st.floats(0.15, 0.6))
     block_length = draw(st.floats(1.0, 10.0))
     splits = tuple(draw(st.floats(lo, lo + 50.0)) for lo in (20.0, 110.0, 200.0, 290.0))

@@ -22,7 +22,7 @@ def spec(**fields: object) -> GripperSpec:
 
 @st.composite
 def gripper_specs(draw: st.DrawFn) -> GripperSpec:
-    tube = draw(st.floats(2.0, 60.0))
+    tube = draw(st.floats(1.0, 150.0))
     clearance = draw(st.floats(0.0, 2.0))
     r_in = tube / 2 + clearance
     # Walls up to 1.5x the bore radius: beyond 2x, a ray from the last facet of an arm tip
