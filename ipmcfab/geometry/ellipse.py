@@ -17,7 +17,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.optimize import brentq
 from scipy.special import ellipe, ellipeinc
 
 __all__ = [
@@ -90,11 +89,15 @@ def param_at_arc_length(a_mm: float, b_mm: float, s_mm: float, offset_mm: float 
     per = perimeter_mm(a_mm, b_mm) - 2 * math.pi * offset_mm
     turns = math.floor(s_mm / per)
     rest = s_mm - turns * per
-
-    def residual(t: float) -> float:
-        return float(arc_length_mm(a_mm, b_mm, np.array(t), offset_mm)) - rest
-
-    return 2 * math.pi * turns + float(brentq(residual, -1e-9, 2 * math.pi + 1e-9, xtol=1e-13))
+    # Arc length grows strictly with t (the offset stays inside the evolute), so bisect.
+    lo, hi = 0.0, 2 * math.pi
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if float(arc_length_mm(a_mm, b_mm, np.array(mid), offset_mm)) < rest:
+            lo = mid
+        else:
+            hi = mid
+    return 2 * math.pi * turns + 0.5 * (lo + hi)
 
 
 def ring_area_mm2(a_mm: float, b_mm: float, wall_mm: float) -> float:
