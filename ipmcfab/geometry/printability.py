@@ -2,9 +2,10 @@
 
 Shared by ``ipmcfab shape`` (which reports) and the slicer (which refuses). The wall is measured
 from the mesh (:func:`~ipmcfab.geometry.thickness.face_thickness_mm`), never taken from a spec.
-Rules: a wall under one extrusion width cannot be printed (error); under two extrusion widths
-it is a single line with no inner perimeter (warning). A downward face steeper than 45 degrees
-from the vertical that is not on the bed is reported as an overhang.
+Rules: a wall (thickness across a face within 45 deg of vertical) under one extrusion width
+cannot be printed (error); under two extrusion widths it is a single line with no inner
+perimeter (warning). The thinnest floor or roof is reported, for the slicer's layer height.
+A downward face steeper than 45 degrees from the vertical, off the bed, is an overhang.
 """
 
 from __future__ import annotations
@@ -28,7 +29,8 @@ OVERHANG_DEG = 45.0
 class PrintabilityReport:
     """What a printer would make of a mesh.
 
-    min_wall_mm : thinnest wall found (mm), over faces larger than a sliver.
+    min_wall_mm : thinnest wall found (mm): the thickness under faces within 45 deg of vertical
+        (larger than a sliver). min_floor_mm : the same under the other faces (floors, roofs).
     extrusion_width_mm : the width the rules compare with (mm).
     size_mm : (3,) bounding-box extents (mm); fits : whether it fits the build volume (in
         either orientation about Z).
@@ -38,6 +40,7 @@ class PrintabilityReport:
     """
 
     min_wall_mm: float
+    min_floor_mm: float
     extrusion_width_mm: float
     size_mm: tuple[float, float, float]
     build_volume_mm: tuple[float, float, float]
@@ -57,6 +60,7 @@ class PrintabilityReport:
         """A JSON-ready dict of the report (without the per-face thickness)."""
         return {
             "min_wall_mm": self.min_wall_mm,
+            "min_floor_mm": self.min_floor_mm,
             "extrusion_width_mm": self.extrusion_width_mm,
             "size_mm": list(self.size_mm),
             "build_volume_mm": list(self.build_volume_mm),
@@ -85,15 +89,20 @@ def assess_printability(
         raise PrintabilityError(f"extrusion width must be positive, got {width:g} mm")
     thickness = face_thickness_mm(mesh)
     areas = np.asarray(mesh.area_faces)
+    normals = np.asarray(mesh.face_normals)
     solid_faces = np.isfinite(thickness) & (areas > 1e-6 * max(float(areas.max()), 1e-12))
-    min_wall = float(thickness[solid_faces].min()) if solid_faces.any() else math.inf
+    # A wall is measured across the nozzle's path, from faces within 45 deg of vertical; the
+    # thickness under a floor or roof is a matter of layer height, reported separately.
+    steep = np.abs(normals[:, 2]) <= math.sin(math.radians(45.0))
+    walls, floors = solid_faces & steep, solid_faces & ~steep
+    min_wall = float(thickness[walls].min()) if walls.any() else math.inf
+    min_floor = float(thickness[floors].min()) if floors.any() else math.inf
     size = tuple(float(v) for v in mesh.extents)
     volume = tuple(float(v) for v in build_volume_mm)
     fits = size[2] <= volume[2] and (
         (size[0] <= volume[0] and size[1] <= volume[1])
         or (size[1] <= volume[0] and size[0] <= volume[1])
     )
-    normals = np.asarray(mesh.face_normals)
     z_min = float(mesh.bounds[0, 2])
     on_bed = np.asarray(mesh.triangles)[:, :, 2].max(axis=1) <= z_min + 1e-6
     down = -normals[:, 2] > math.cos(math.radians(OVERHANG_DEG))
@@ -127,6 +136,7 @@ def assess_printability(
         )
     return PrintabilityReport(
         min_wall_mm=min_wall,
+        min_floor_mm=min_floor,
         extrusion_width_mm=width,
         size_mm=(size[0], size[1], size[2]),
         build_volume_mm=(volume[0], volume[1], volume[2]),

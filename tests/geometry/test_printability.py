@@ -59,3 +59,10 @@ def test_overhangs_are_reported() -> None:
     assert any("overhang" in w for w in report.warnings)
     flat = check_printability(trimesh.creation.box((5.0, 5.0, 5.0)), 0.4, VOLUME)
     assert flat.overhang_area_mm2 == 0.0
+
+
+def test_a_thin_plate_is_a_floor_not_a_wall() -> None:
+    # 0.3 mm tall: printable in one layer; its walls are 20 mm across.
+    report = check_printability(trimesh.creation.box((20.0, 20.0, 0.3)), 0.4, VOLUME)
+    assert report.ok and report.min_wall_mm == pytest.approx(20.0)
+    assert report.min_floor_mm == pytest.approx(0.3)
