@@ -42,14 +42,17 @@ def optimize(
     plot: Path | None = typer.Option(None, help="Write a convergence plot (PNG)."),
 ) -> None:
     """Learn a gait: print the best phases (deg) and the speed (cm/min)."""
-    from ipmcfab.learning.optimize import optimize_gait, parse_snr, plot_run
+    from ipmcfab.learning.optimize import check_options, optimize_gait, parse_snr, plot_run
+    from ipmcfab.learning.robots import load_robot
 
     if plot is not None and plot.suffix.lower() != ".png":
         fail(f"--plot {plot}: the plot is a PNG; give a file name ending in .png")
     snr = parse_snr(noise_snr)
+    check_options(method, target, evals, snr, plant)
+    rob = load_robot(robot)
     with _one_blas_thread(), progress_bar("optimising", enabled=not json_out) as progress:
         try:
-            result = optimize_gait(robot, method, target, evals, snr, seed, plant, progress)
+            result = optimize_gait(rob, method, target, evals, snr, seed, plant, progress)
         except KeyboardInterrupt:
             fail("interrupted: nothing was written")
             return
@@ -101,6 +104,8 @@ def hypotheses(
     bo_evals: int = typer.Option(50, help="BO budget per run on the model."),
     pg_evals: int = typer.Option(200, help="Policy-gradient budget per run."),
     plant_evals: int = typer.Option(40, help="Budget per run on the plant."),
+    grid_step: float = typer.Option(15.0, help="Dense-grid step of the model optimum (deg)."),
+    plant_grid_step: float = typer.Option(30.0, help="Grid step of the plant optimum (deg)."),
 ) -> None:
     """H1 (BO vs policy gradient) and H2 (known target, sim prior): table, JSON and figures."""
     from ipmcfab.learning.experiment_report import summary_table, write_results
@@ -112,7 +117,9 @@ def hypotheses(
         bo_evaluations=bo_evals,
         pg_evaluations=pg_evals,
         plant_evaluations=plant_evals,
+        grid_step_deg=grid_step,
         plant=plant,
+        plant_grid_step_deg=plant_grid_step,
     )
     rob = load_robot(robot)
     with _one_blas_thread(), progress_bar("hypotheses") as progress:

@@ -95,6 +95,10 @@ class HypothesisDesign:
         for name in ("bo_evaluations", "pg_evaluations", "plant_evaluations"):
             if getattr(self, name) < 2:
                 raise OptimizerError(f"{name} must be >= 2, got {getattr(self, name)}")
+        for name in ("grid_step_deg", "plant_grid_step_deg"):
+            step = getattr(self, name)
+            if not 0 < step <= 120:
+                raise OptimizerError(f"{name} must be in (0, 120] deg, got {step}")
         if not 0 < self.known_fraction <= 1:
             raise OptimizerError(f"known_fraction must be in (0, 1], got {self.known_fraction}")
 

@@ -92,11 +92,11 @@ class GridOptimum:
     n_evaluations: int
 
 
-def grid_optimum(objective: GaitObjective, step_deg: float = 15.0, refine: int = 2) -> GridOptimum:
+def grid_optimum(objective: GaitObjective, step_deg: float = 15.0, refine: int = 3) -> GridOptimum:
     """Dense-grid optimum of the noise-free speed, refined on finer grids around the best.
 
-    Each refinement evaluates a grid of 5 points per phase spaced ``step / 2**k`` around the
-    incumbent (``k = 1..refine``), so the reported optimum is good to about
+    Refinement ``k = 1..refine`` evaluates the 3 x ... x 3 grid ``incumbent + {-1, 0, 1} *
+    step / 2**k`` and keeps the best, so a smooth optimum is located to about
     ``step / 2**(refine + 1)`` deg per phase.
 
     Args:
@@ -111,7 +111,7 @@ def grid_optimum(objective: GaitObjective, step_deg: float = 15.0, refine: int =
     n = len(grid)
     best = grid[int(np.argmax(speeds))]
     best_speed = float(np.max(speeds))
-    offsets = np.arange(-2, 3, dtype=float)
+    offsets = np.array([-1.0, 0.0, 1.0])
     for k in range(1, refine + 1):
         local = offsets * step_deg / 2**k
         cube = np.stack(np.meshgrid(*([local] * d), indexing="ij"), axis=-1).reshape(-1, d)

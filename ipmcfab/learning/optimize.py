@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 from ipmcfab.errors import OptimizerError
 from ipmcfab.learning.acquisition import ShrinkingTarget, TargetRule
 from ipmcfab.learning.objective import GridOptimum, grid_optimum, noise_std
-from ipmcfab.learning.robots import load_robot, model_objective, plant_objective
+from ipmcfab.learning.robots import RobotModel, load_robot, model_objective, plant_objective
 from ipmcfab.learning.runner import RunResult, make_optimizer, run_optimization
 from ipmcfab.progress import ProgressCallback
 
@@ -26,6 +26,7 @@ __all__ = [
     "GaitOptimization",
     "parse_target",
     "parse_snr",
+    "check_options",
     "optimize_gait",
     "plot_run",
 ]
@@ -94,8 +95,21 @@ class GaitOptimization:
     run: RunResult
 
 
+def check_options(method: str, target: str, evaluations: int, snr: float, plant: bool) -> None:
+    """Validate :func:`optimize_gait`'s options before any work (one-line OptimizerError)."""
+    if method not in CLI_METHODS:
+        raise OptimizerError(f"unknown method {method!r}: use one of {', '.join(CLI_METHODS)}")
+    kind, _ = parse_target(target)
+    if kind != "best" and method not in ("bo", "bo-residual"):
+        raise OptimizerError(f"--target {target} applies to bo and bo-residual, not {method}")
+    if evaluations < 1:
+        raise OptimizerError(f"--evals must be >= 1, got {evaluations}")
+    if plant and not np.isinf(snr):
+        raise OptimizerError("--noise-snr applies to the model; the plant has its own noise")
+
+
 def optimize_gait(
-    robot: str,
+    robot: str | RobotModel,
     method: str = "bo",
     target: str = "best",
     evaluations: int = 40,
@@ -107,7 +121,7 @@ def optimize_gait(
     """Optimise the free phases of ``robot``'s gait.
 
     Args:
-        robot: preset name, robot TOML path or chain (``LBBL``).
+        robot: preset name, robot TOML path or chain (``LBBL``), or a loaded robot.
         method: one of :data:`CLI_METHODS`.
         target: see :func:`parse_target` (BO methods only).
         evaluations: number of trials.
@@ -116,16 +130,9 @@ def optimize_gait(
         plant: optimise the simulated robot (stiction, noise, degradation) instead.
         progress: called after each evaluation.
     """
-    if method not in CLI_METHODS:
-        raise OptimizerError(f"unknown method {method!r}: use one of {', '.join(CLI_METHODS)}")
+    check_options(method, target, evaluations, snr, plant)
     kind, fraction = parse_target(target)
-    if kind != "best" and method not in ("bo", "bo-residual"):
-        raise OptimizerError(f"--target {target} applies to bo and bo-residual, not {method}")
-    if evaluations < 1:
-        raise OptimizerError(f"--evals must be >= 1, got {evaluations}")
-    if plant and not np.isinf(snr):
-        raise OptimizerError("--noise-snr applies to the model; the plant has its own noise")
-    rob = load_robot(robot)
+    rob = robot if isinstance(robot, RobotModel) else load_robot(robot)
     objective = model_objective(rob)
     optimum = None
     if kind == "known" or not np.isinf(snr):
