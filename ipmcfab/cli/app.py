@@ -99,7 +99,12 @@ def progress_bar(description: str, enabled: bool = True) -> Iterator[ProgressCal
         TextColumn("{task.completed}/{task.total}"),
         TimeElapsedColumn(),
     )
-    with Progress(*columns, transient=True, console=_stderr_console()) as bar:
+    console = _stderr_console()
+    # A bar on a non-terminal stderr (a pipe, a test runner) would leave a blank line there
+    # and break the one-line rule for errors; draw it only for a person at a terminal.
+    with Progress(
+        *columns, transient=True, console=console, disable=not console.is_terminal
+    ) as bar:
         task: TaskID = bar.add_task(description, total=None)
 
         def update(done: int, total: int, label: str) -> None:

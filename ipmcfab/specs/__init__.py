@@ -7,6 +7,7 @@ Each model lives in its own module; the loaders turn every failure into a one-li
 from ipmcfab.specs.base import Provenanced, Spec, apply_overrides, load_spec, load_toml
 from ipmcfab.specs.materials import Material, load_material
 from ipmcfab.specs.robot import RobotSpec
+from ipmcfab.specs.shapes import GripperSpec, LinearActuatorSpec, ShapeSpec, parse_shape
 
 __all__ = [
     "Spec",
@@ -17,4 +18,8 @@ __all__ = [
     "Material",
     "load_material",
     "RobotSpec",
+    "ShapeSpec",
+    "LinearActuatorSpec",
+    "GripperSpec",
+    "parse_shape",
 ]
