@@ -21,7 +21,7 @@ def _info_lines(info: GcodeInfo) -> list[str]:
     return [
         f"  layers              {info.layers}",
         f"  filament            {info.filament_mm:.1f} mm, {info.filament_mm3:.1f} mm^3, {mass}",
-        f"  estimated time      {hours} h {rest // 60:02d} min (moves at their feed, no acceleration)",
+        f"  estimated time      {hours} h {rest // 60:02d} min (moves at feed, no acceleration)",
         f"  bbox                x {lo[0]:.2f}..{hi[0]:.2f}  y {lo[1]:.2f}..{hi[1]:.2f}  "
         f"z {lo[2]:.2f}..{hi[2]:.2f} mm",
         f"  max temperatures    nozzle {info.max_nozzle_temp_c:g} C, bed {info.max_bed_temp_c:g} C",
@@ -69,7 +69,9 @@ def slice_command(
     if preview is not None:
         for r in job.results:
             png = preview if not job.is_robot else preview.with_name(f"{preview.stem}-{r.name}.png")
-            atomic_write_bytes(png, preview_png(r.layers, f"{r.name}: {job.material.name} on {job.printer.name}"))
+            atomic_write_bytes(
+                png, preview_png(r.layers, f"{r.name}: {job.material.name} on {job.printer.name}")
+            )
             typer.echo(f"wrote {png}")
     for (path, text), r in zip(files, job.results, strict=True):
         info = analyze_gcode(text)

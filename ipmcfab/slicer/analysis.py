@@ -22,7 +22,9 @@ __all__ = ["Moves", "GcodeInfo", "parse_moves", "analyze_gcode", "AUXILIARY_ROLE
 #: ``;TYPE:`` names (lower case, substrings) of extrusions that are not part of the part.
 AUXILIARY_ROLES = ("prime", "skirt", "brim", "wipe", "purge")
 
-_HEADER = re.compile(r"^;\s*(filament_diameter(?:_mm)?|density_g_cm3|filament_density)\s*=\s*([0-9.]+)")
+_HEADER = re.compile(
+    r"^;\s*(filament_diameter(?:_mm)?|density_g_cm3|filament_density)\s*=\s*([0-9.]+)"
+)
 _WORD = re.compile(r"([A-Z])(-?[0-9]*\.?[0-9]+)")
 
 
@@ -53,7 +55,9 @@ class Moves:
     @property
     def auxiliary(self) -> NDArray[np.bool_]:
         """(n,) True for moves in a prime line, skirt or brim."""
-        aux = np.array([any(a in r.lower() for a in AUXILIARY_ROLES) for r in self.roles] or [False])
+        aux = np.array(
+            [any(a in r.lower() for a in AUXILIARY_ROLES) for r in self.roles] or [False]
+        )
         return np.asarray(aux[self.role], dtype=bool)
 
 
@@ -110,7 +114,7 @@ def parse_moves(text: str) -> tuple[Moves, dict[str, float]]:
         code = line.split(";", 1)[0].upper()
         head = code.split(None, 1)[0] if code else ""
         if head in ("G0", "G1"):
-            words = dict(_WORD.findall(code[len(head):]))
+            words = dict(_WORD.findall(code[len(head) :]))
             nx = float(words["X"]) + (0 if abs_xyz else x) if "X" in words else x
             ny = float(words["Y"]) + (0 if abs_xyz else y) if "Y" in words else y
             nz = float(words["Z"]) + (0 if abs_xyz else z) if "Z" in words else z
@@ -136,14 +140,21 @@ def parse_moves(text: str) -> tuple[Moves, dict[str, float]]:
         elif head == "M83":
             abs_e = False
         elif head in ("M104", "M109", "M140", "M190"):
-            words = dict(_WORD.findall(code[len(head):]))
-            temp = float(words.get("S", words.get("R", 0.0)))
+            words = dict(_WORD.findall(code[len(head) :]))
+            temp = float(words.get("S") or words.get("R") or "0")
             key = "max_bed_temp_c" if head in ("M140", "M190") else "max_nozzle_temp_c"
             facts[key] = max(facts[key], temp)
     arr = np.array(rows, dtype=float).reshape(-1, 9)
     moves = Moves(
-        x0=arr[:, 0], y0=arr[:, 1], z0=arr[:, 2], x1=arr[:, 3], y1=arr[:, 4], z1=arr[:, 5],
-        de=arr[:, 6], feed_mm_s=arr[:, 7], role=arr[:, 8].astype(np.int64),
+        x0=arr[:, 0],
+        y0=arr[:, 1],
+        z0=arr[:, 2],
+        x1=arr[:, 3],
+        y1=arr[:, 4],
+        z1=arr[:, 5],
+        de=arr[:, 6],
+        feed_mm_s=arr[:, 7],
+        role=arr[:, 8].astype(np.int64),
         roles=tuple(sorted(roles, key=roles.__getitem__)),
     )
     return moves, facts
@@ -183,7 +194,7 @@ def analyze_gcode(
     lo, hi = reached.min(axis=0), reached.max(axis=0)
     filament = float(moves.de.sum())
     retract = (moves.de < 0) & (xy == 0)
-    part = float(moves.de[~moves.auxiliary].sum()) * area
+    part = float(moves.de[~moves.auxiliary & (xy > 0)].sum()) * area
     return GcodeInfo(
         layers=layers,
         filament_mm=filament,
@@ -200,5 +211,3 @@ def analyze_gcode(
         retractions=int(retract.sum()),
         filament_diameter_mm=float(dia),
     )
-
-

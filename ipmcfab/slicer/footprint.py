@@ -114,12 +114,17 @@ def compare_footprint(
     layers = deposits(moves, filament_diameter_mm)
     sections = [mesh_section(mesh, d.top_z_mm - d.height_mm / 2) for d in layers]
     sec_area = np.array([s.area for s in sections])
-    covered = np.array([shapely.intersection(d.area, s).area for d, s in zip(layers, sections, strict=True)])
-    outside = np.array([shapely.difference(d.area, s).area for d, s in zip(layers, sections, strict=True)])
+    covered = np.array(
+        [shapely.intersection(d.area, s).area for d, s in zip(layers, sections, strict=True)]
+    )
+    outside = np.array(
+        [shapely.difference(d.area, s).area for d, s in zip(layers, sections, strict=True)]
+    )
     total = float(sec_area.sum())
     per = np.where(sec_area > 0, covered / np.maximum(sec_area, 1e-12), 1.0)
     big = sec_area >= 1.0
-    melt = float(moves.de[~moves.auxiliary].sum()) * filament_area_mm2(filament_diameter_mm)
+    laid = ~moves.auxiliary & (moves.xy_length_mm > 0)  # retract/unretract in place lay nothing
+    melt = float(moves.de[laid].sum()) * filament_area_mm2(filament_diameter_mm)
     return FootprintReport(
         coverage=float(covered.sum() / total) if total else 0.0,
         overflow=float(outside.sum() / total) if total else 0.0,

@@ -18,9 +18,7 @@ from ipmcfab.slicer.paths import ExtrusionPath
 __all__ = ["gap_fill_paths", "uncovered"]
 
 
-def uncovered(
-    island: BaseGeometry, covered: BaseGeometry, min_width_mm: float
-) -> BaseGeometry:
+def uncovered(island: BaseGeometry, covered: BaseGeometry, min_width_mm: float) -> BaseGeometry:
     """Part of ``island`` outside ``covered`` that is at least ``min_width_mm`` wide."""
     gap = shapely.difference(island, covered)
     if gap.is_empty:
@@ -47,7 +45,9 @@ def gap_fill_paths(
     if gap.is_empty or gap.area < min_width_mm * min_width_mm:
         return []
     rings = shapely.get_rings(shapely.get_parts(gap))
-    coords, ring_of = shapely.get_coordinates(shapely.segmentize(rings, sample_mm), return_index=True)
+    coords, ring_of = shapely.get_coordinates(
+        shapely.segmentize(rings, sample_mm), return_index=True
+    )
     last = np.r_[ring_of[1:] != ring_of[:-1], True]  # closing point of each ring
     samples, ring_of = coords[~last], ring_of[~last]
     if len(samples) < 4:
@@ -78,7 +78,9 @@ def gap_fill_paths(
     edges = edges[shapely.contains_properly(gap, edges)]
     if len(edges) == 0:
         return []
-    lines = _pruned(shapely.get_parts(shapely.line_merge(shapely.multilinestrings(edges))), boundary)
+    lines = _pruned(
+        shapely.get_parts(shapely.line_merge(shapely.multilinestrings(edges))), boundary
+    )
     lines = shapely.get_parts(shapely.simplify(shapely.multilinestrings(lines), sample_mm / 8))
     free = _free_ends(lines)
     paths = []
@@ -137,14 +139,19 @@ class _Boundary:
         return same & (d <= 2)
 
     def distance(self, points: np.ndarray) -> np.ndarray:
-        """(n,) distance of ``points`` (n, 2) to the boundary polyline (exact near the nearest sample)."""
+        """(n,) distance (mm) of ``points`` (n, 2) to the boundary, exact near a sample."""
         points = np.asarray(points, dtype=float).reshape(-1, 2)
         _, i = self.tree.query(points)
         best = np.full(len(points), np.inf)
         for k in (-1, 1):
             a, b = self.samples[i], self.samples[self._step(i, k)]
             ab = b - a
-            t = np.clip(np.einsum("ij,ij->i", points - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-18), 0, 1)
+            t = np.clip(
+                np.einsum("ij,ij->i", points - a, ab)
+                / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-18),
+                0,
+                1,
+            )
             best = np.minimum(best, np.hypot(*(points - a - t[:, None] * ab).T))
         return best
 
@@ -175,7 +182,12 @@ def _pruned(lines: np.ndarray, tree: _Boundary, rounds: int = 2) -> np.ndarray:
     for _ in range(rounds):
         if len(lines) < 2:
             return lines
-        ends = np.round(np.stack([shapely.get_coordinates(shapely.get_point(lines, i)) for i in (0, -1)], axis=1), 6)
+        ends = np.round(
+            np.stack(
+                [shapely.get_coordinates(shapely.get_point(lines, i)) for i in (0, -1)], axis=1
+            ),
+            6,
+        )
         flat = ends.reshape(-1, 2)
         _, inverse, counts = np.unique(flat, axis=0, return_inverse=True, return_counts=True)
         degree = counts[inverse.reshape(-1)].reshape(-1, 2)

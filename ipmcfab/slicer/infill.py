@@ -11,12 +11,21 @@ import math
 
 import numpy as np
 import shapely
-from shapely import affinity
 from shapely.geometry.base import BaseGeometry
 
 from ipmcfab.slicer.paths import ExtrusionPath, Role
 
 __all__ = ["rectilinear_lines", "infill_paths", "layer_angle_deg"]
+
+
+def _rotated_edges(geometry: BaseGeometry, angle_deg: float) -> np.ndarray:
+    """(m, 2, 2) every ring edge of ``geometry``, turned by ``-angle_deg`` about the origin."""
+    rings = shapely.get_rings(shapely.get_parts(geometry))
+    coords, ring = shapely.get_coordinates(rings, return_index=True)
+    c, s = math.cos(math.radians(angle_deg)), math.sin(math.radians(angle_deg))
+    rot = coords @ np.array([[c, -s], [s, c]])
+    same = ring[1:] == ring[:-1]
+    return np.stack([rot[:-1][same], rot[1:][same]], axis=1)
 
 
 def rectilinear_lines(
@@ -27,32 +36,40 @@ def rectilinear_lines(
     area : the region the beads must cover (it sets the line positions).
     clip : the region the centre lines may occupy (``area`` grown by the overlap).
     Returns a list of (2, 2) arrays, each a segment start and end (mm).
+
+    The cut is a scanline fill: each line meets the clip's edges at sorted crossings, and
+    even-odd pairs of crossings are the inside stretches (half-open edges, so a line through a
+    vertex counts it once).
     """
     if area.is_empty or clip.is_empty:
         return []
-    rot_area = affinity.rotate(area, -angle_deg, origin=(0.0, 0.0))
-    rot_clip = affinity.rotate(clip, -angle_deg, origin=(0.0, 0.0))
-    x0, y0, x1, y1 = rot_area.bounds
-    cx0, _, cx1, _ = rot_clip.bounds
+    area_edges = _rotated_edges(area, angle_deg)
+    y0, y1 = area_edges[:, :, 1].min(), area_edges[:, :, 1].max()
     span = y1 - y0
     count = max(1, round(span / spacing_mm))
     first = y0 + (span - count * spacing_mm) / 2 + spacing_mm / 2
     ys = first + spacing_mm * np.arange(count)
-    coords = np.empty((count, 2, 2))
-    coords[:, 0, 0], coords[:, 1, 0] = cx0 - 1.0, cx1 + 1.0
-    coords[:, :, 1] = ys[:, None]
-    cut = shapely.intersection(shapely.linestrings(coords), rot_clip)
-    parts = shapely.get_parts(cut)
-    parts = parts[shapely.get_type_id(parts) == 1]
-    parts = parts[shapely.length(parts) > 1e-3]
-    if len(parts) == 0:
+    edges = _rotated_edges(clip, angle_deg)
+    ea, eb = edges[:, 0], edges[:, 1]
+    lo, hi = np.minimum(ea[:, 1], eb[:, 1]), np.maximum(ea[:, 1], eb[:, 1])
+    hit = (ys[:, None] >= lo[None, :]) & (ys[:, None] < hi[None, :])
+    line_i, edge_i = np.nonzero(hit)
+    if len(line_i) == 0:
         return []
-    back = affinity.rotate(shapely.multilinestrings(parts), angle_deg, origin=(0.0, 0.0))
-    segments = []
-    for line in shapely.get_parts(back):
-        pts = shapely.get_coordinates(line)
-        segments.append(np.array([pts[0], pts[-1]]))
-    return segments
+    t = (ys[line_i] - ea[edge_i, 1]) / (eb[edge_i, 1] - ea[edge_i, 1])
+    x = ea[edge_i, 0] + t * (eb[edge_i, 0] - ea[edge_i, 0])
+    order = np.lexsort((x, line_i))
+    line_i, x = line_i[order], x[order]
+    # crossings come in pairs per line (closed rings): 0-1, 2-3, ...
+    rank = np.arange(len(x)) - np.searchsorted(line_i, line_i)
+    start = (rank % 2 == 0)[:-1]
+    xs, xe, yl = x[:-1][start], x[1:][start], ys[line_i[:-1][start]]
+    keep = xe - xs > 1e-3
+    xs, xe, yl = xs[keep], xe[keep], yl[keep]
+    c, s = math.cos(math.radians(angle_deg)), math.sin(math.radians(angle_deg))
+    back = np.array([[c, s], [-s, c]])
+    pts = np.stack([np.column_stack([xs, yl]), np.column_stack([xe, yl])], axis=1) @ back
+    return list(pts)
 
 
 def infill_paths(

@@ -19,7 +19,11 @@ from shapely.geometry.base import BaseGeometry
 from ipmcfab.errors import MeshError, SliceError
 from ipmcfab.progress import ProgressCallback, report
 
-__all__ = ["Layers", "layer_tops_mm", "slice_layers", "contours_to_geometry"]
+__all__ = ["Layers", "layer_tops_mm", "slice_layers", "contours_to_geometry", "COLLINEAR_MM"]
+
+#: Tolerance for dropping collinear section vertices (mm); far below any printed feature.
+COLLINEAR_MM = 1e-5
+
 
 @dataclass(frozen=True)
 class Layers:
@@ -115,7 +119,11 @@ def slice_layers(
     sections = []
     for i, z in enumerate(tops - heights / 2):
         contours = solid.slice(float(z)).to_polygons()
-        sections.append(contours_to_geometry([np.asarray(c) for c in contours]))
+        # Dropping collinear vertices (1e-5 mm) removes the crossings of the side walls'
+        # diagonal edges, which move with z: a prism's sections become identical, and the
+        # toolpath stage plans each distinct section once.
+        section = contours_to_geometry([np.asarray(c) for c in contours])
+        sections.append(shapely.simplify(section, COLLINEAR_MM))
         if i % 16 == 0:
             report(progress, i, len(tops), "slicing layers")
     return Layers(top_z_mm=tops, height_mm=heights, sections=tuple(sections))

@@ -7,6 +7,7 @@ path) and a role that the writer, the preview and the statistics use.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Literal
 
 import numpy as np
@@ -49,14 +50,16 @@ class ExtrusionPath:
         """(2,) last point."""
         return self.points[-1]
 
-    @property
+    @cached_property
     def lengths_mm(self) -> NDArray[np.float64]:
         """(n - 1,) segment lengths (mm)."""
         return np.asarray(np.hypot(*np.diff(self.points, axis=0).T), dtype=float)
 
     def reversed(self) -> ExtrusionPath:
         """The same path run backwards."""
-        return ExtrusionPath(self.points[::-1].copy(), self.widths[::-1].copy(), self.role, self.closed)
+        return ExtrusionPath(
+            self.points[::-1].copy(), self.widths[::-1].copy(), self.role, self.closed
+        )
 
     def without_short_segments(self, min_length_mm: float) -> ExtrusionPath:
         """The path with interior vertices dropped so no segment is shorter than ``min_length_mm``.
@@ -86,7 +89,7 @@ class ExtrusionPath:
         return ExtrusionPath(self.points[idx].copy(), widths, self.role, self.closed)
 
     def starting_at(self, vertex: int) -> ExtrusionPath:
-        """A closed loop rotated to start (its seam) at ``vertex``; open paths are returned as is."""
+        """A closed loop rotated to start (its seam) at ``vertex``; an open path as it is."""
         if not self.closed or vertex == 0:
             return self
         ring = self.points[:-1]

@@ -18,7 +18,7 @@ from ipmcfab.errors import MeshError, PrintabilityError
 from ipmcfab.geometry.part import Part
 from ipmcfab.progress import ProgressCallback, report
 from ipmcfab.slicer.layers import slice_layers
-from ipmcfab.slicer.paths import ROLES, LayerPaths
+from ipmcfab.slicer.paths import ROLES, ExtrusionPath, LayerPaths
 from ipmcfab.slicer.program import prime_line_mm, write_program
 from ipmcfab.slicer.regions import layer_regions
 from ipmcfab.slicer.settings import SliceSettings, check_compatible
@@ -71,7 +71,9 @@ class SliceResult:
     settings: SliceSettings = field(repr=False)
 
 
-def place_on_bed(mesh: trimesh.Trimesh, printer: Printer) -> tuple[trimesh.Trimesh, NDArray[np.float64]]:
+def place_on_bed(
+    mesh: trimesh.Trimesh, printer: Printer
+) -> tuple[trimesh.Trimesh, NDArray[np.float64]]:
     """Return ``mesh`` moved to rest on z = 0 centred on the bed, and the offset (3,) used."""
     lo, hi = mesh.bounds
     centre = np.array([printer.build_x_mm / 2, printer.build_y_mm / 2])
@@ -81,7 +83,9 @@ def place_on_bed(mesh: trimesh.Trimesh, printer: Printer) -> tuple[trimesh.Trime
     return placed, offset
 
 
-def _check_fits(mesh: trimesh.Trimesh, name: str, printer: Printer, settings: SliceSettings) -> None:
+def _check_fits(
+    mesh: trimesh.Trimesh, name: str, printer: Printer, settings: SliceSettings
+) -> None:
     size = mesh.extents
     limits = np.array([printer.build_x_mm, printer.build_y_mm, printer.build_z_mm])
     if np.any(size > limits):
@@ -91,7 +95,9 @@ def _check_fits(mesh: trimesh.Trimesh, name: str, printer: Printer, settings: Sl
             f"{printer.name}: scale it down or use a larger printer"
         )
     if settings.prime_length_mm > 0:
-        line = shapely.LineString(prime_line_mm(settings)).buffer(settings.width_mm(printer.nozzle_diameter_mm))
+        line = shapely.LineString(prime_line_mm(settings)).buffer(
+            settings.width_mm(printer.nozzle_diameter_mm)
+        )
         lo, hi = mesh.bounds
         box = shapely.box(lo[0], lo[1], hi[0], hi[1])
         if line.intersects(box):
@@ -129,8 +135,11 @@ def slice_part(
     width = settings.width_mm(printer.nozzle_diameter_mm)
     position = prime_line_mm(settings)[-1] if settings.prime_length_mm > 0 else np.zeros(2)
     planned: list[LayerPaths] = []
+    cache: dict[tuple[object, ...], list[list[ExtrusionPath]]] = {}
     for i, reg in enumerate(regions):
-        lp = layer_toolpaths(reg, settings, LayerPlan(width_mm=width, position=position))
+        lp = layer_toolpaths(
+            reg, settings, LayerPlan(width_mm=width, position=position, cache=cache)
+        )
         paths = tuple(p.without_short_segments(MIN_SEGMENT_MM) for p in lp.paths)
         lp = LayerPaths(lp.index, lp.top_z_mm, lp.height_mm, paths, lp.travels, lp.hops)
         planned.append(lp)
@@ -138,7 +147,7 @@ def slice_part(
             position = lp.paths[-1].end
         report(progress, i + 1, len(regions), "planning paths")
     out = write_program(planned, name, material, printer, settings)
-    lengths = {r: 0.0 for r in ROLES}
+    lengths: dict[str, float] = {r: 0.0 for r in ROLES}
     travel = 0.0
     for lp in planned:
         for pth in lp.paths:

@@ -45,12 +45,19 @@ def preview_png(layers: Sequence[LayerPaths], title: str, count: int = 4) -> byt
         layer = layers[index]
         for role, colour in ROLE_COLOURS.items():
             segs = [
-                np.stack([p.points[:-1], p.points[1:]], axis=1) for p in layer.paths if p.role == role
+                np.stack([p.points[:-1], p.points[1:]], axis=1)
+                for p in layer.paths
+                if p.role == role
             ]
             if segs:
                 widths = np.concatenate([p.widths for p in layer.paths if p.role == role])
                 ax.add_collection(
-                    LineCollection(np.concatenate(segs), colors=colour, linewidths=0.4 + widths, label=role)
+                    LineCollection(
+                        list(np.concatenate(segs)),
+                        colors=colour,
+                        linewidths=0.4 + widths,
+                        label=role,
+                    )
                 )
         for route, hop in zip(layer.travels, layer.hops, strict=True):
             if len(route) > 1:
@@ -60,7 +67,10 @@ def preview_png(layers: Sequence[LayerPaths], title: str, count: int = 4) -> byt
         ax.set_title(f"layer {index + 1}/{len(layers)}, z = {layer.top_z_mm:.2f} mm", fontsize=9)
         ax.set_xlabel("x (mm)")
         ax.set_ylabel("y (mm)")
-    handles = [plt.Line2D([], [], color=c, lw=2, label=r.replace("_", " ")) for r, c in ROLE_COLOURS.items()]
+    handles = [
+        plt.Line2D([], [], color=c, lw=2, label=r.replace("_", " "))
+        for r, c in ROLE_COLOURS.items()
+    ]
     handles.append(plt.Line2D([], [], color="0.45", lw=1, ls="--", label="travel"))
     handles.append(plt.Line2D([], [], color="0.45", lw=1, ls=":", label="lifted travel"))
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8, frameon=False)

@@ -23,10 +23,15 @@ __all__ = ["LayerPlan", "layer_toolpaths"]
 
 @dataclass(frozen=True)
 class LayerPlan:
-    """What a layer needs besides its regions: bead width and start position."""
+    """What a layer needs besides its regions: bead width and start position.
+
+    cache : island paths already planned, by island geometry and everything else they depend
+        on; a prismatic part's layers repeat, so each distinct section is planned once.
+    """
 
     width_mm: float
     position: NDArray[np.float64]
+    cache: dict[tuple[object, ...], list[list[ExtrusionPath]]] | None = None
 
 
 def _footprint(paths: list[ExtrusionPath], spacing_mm: float) -> shapely.Geometry:
@@ -67,7 +72,7 @@ def _island_groups(
             gap,
             settings.min_gap_fill_width_mm,
             2.0 * flow.width_mm,
-            sample_mm=min(0.1, flow.width_mm / 4),
+            sample_mm=flow.width_mm / 4,
         )
     # Outline beads get a little wider than their footprint-exact width: a bead's rounded
     # sides hold less melt than the section's square edge (see SliceSettings.edge_compensation).
@@ -90,8 +95,22 @@ def layer_toolpaths(regions: LayerRegions, settings: SliceSettings, plan: LayerP
     pos = np.asarray(plan.position, dtype=float)
     planner = TravelPlanner(regions.islands, flow.width_mm / 2, settings.avoid_crossing_holes)
     paths: list[ExtrusionPath] = []
+    dense = settings.infill_density >= 1.0
     for k in order_islands(regions.islands, pos):
-        for group in _island_groups(regions.islands[k], regions, settings, flow):
+        island = regions.islands[k]
+        key = (
+            shapely.to_wkb(island),
+            None if dense else shapely.to_wkb(regions.solid),
+            regions.index % 2,
+            round(regions.height_mm, 9),
+            plan.width_mm,
+        )
+        groups = plan.cache.get(key) if plan.cache is not None else None
+        if groups is None:
+            groups = _island_groups(island, regions, settings, flow)
+            if plan.cache is not None:
+                plan.cache[key] = groups
+        for group in groups:
             ordered, pos = order_group(group, pos, settings.seam)
             paths.extend(ordered)
     if paths:

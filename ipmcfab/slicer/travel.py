@@ -73,7 +73,9 @@ class TravelPlanner:
             else:
                 detour = self._around_holes(lines[k], int(ia[k]))
                 fine = detour is not None and self._allowed[ia[k]].covers(LineString(detour))
-                out.append(Route(detour, False) if fine and detour is not None else Route(direct[k], True))
+                out.append(
+                    Route(detour, False) if fine and detour is not None else Route(direct[k], True)
+                )
         return out
 
     def _around_holes(self, line: LineString, island: int) -> NDArray[np.float64] | None:

@@ -74,27 +74,29 @@ class GcodeWriter:
         self._lines.append(f"G0 Z{z:.3f}{self._f(speed_mm_s)}")
 
     def extrude(self, xy: ArrayLike, e_mm: ArrayLike, speed_mm_s: ArrayLike) -> None:
-        """Extruding moves to the points ``xy`` (n, 2), pushing ``e_mm`` (n,) at ``speed_mm_s`` (n,).
+        """Extruding moves to ``xy`` (n, 2), pushing ``e_mm`` (n,) at ``speed_mm_s`` (n,).
 
         The E written for move i is the rounded running total after move i minus the rounded
         total before it (M83), or the rounded running total itself (M82).
         """
-        pts = np.asarray(xy, dtype=float).reshape(-1, 2)
-        e = np.asarray(e_mm, dtype=float).reshape(-1)
-        feed = np.round(np.broadcast_to(np.asarray(speed_mm_s, dtype=float), e.shape) * 60.0, 3)
-        totals = np.round(self._target_e + np.cumsum(e), 5)
-        self._target_e += float(e.sum())
-        written = np.diff(np.concatenate([[self._written_e], totals])) if self._relative else totals
-        self._written_e = float(totals[-1]) if len(totals) else self._written_e
-        changed = np.concatenate([[feed[0] != self._feed], feed[1:] != feed[:-1]]) if len(feed) else []
+        pts = np.asarray(xy, dtype=float).reshape(-1, 2).tolist()
+        e = np.asarray(e_mm, dtype=float).reshape(-1).tolist()
+        speeds = np.broadcast_to(np.asarray(speed_mm_s, dtype=float), (len(e),)).tolist()
         lines = self._lines
-        for (x, y), ev, f, new in zip(pts, written, feed, changed, strict=True):
-            if new:
-                lines.append(f"G1 X{x:.3f} Y{y:.3f} E{ev:.5f} F{f:.3f}")
+        target, written, feed = self._target_e, self._written_e, self._feed
+        for (x, y), de, v in zip(pts, e, speeds, strict=True):
+            target += de
+            total = round(target, 5)
+            value = round(total - written, 5) if self._relative else total
+            value = value if value != 0 else 0.0  # never "-0.00000"
+            written = total
+            f = round(v * 60.0, 3)
+            if f != feed:
+                feed = f
+                lines.append(f"G1 X{x:.3f} Y{y:.3f} E{value:.5f} F{f:.3f}")
             else:
-                lines.append(f"G1 X{x:.3f} Y{y:.3f} E{ev:.5f}")
-        if len(feed):
-            self._feed = float(feed[-1])
+                lines.append(f"G1 X{x:.3f} Y{y:.3f} E{value:.5f}")
+        self._target_e, self._written_e, self._feed = target, written, feed
 
     def _e_only(self, e_mm: float, speed_mm_s: float) -> None:
         self._target_e += e_mm

@@ -24,8 +24,22 @@ def box_stl(tmp_path: Path) -> Path:
 
 def test_slice_writes_gcode_preview_and_summary(tmp_path: Path, box_stl: Path) -> None:
     out, png = tmp_path / "box.gcode", tmp_path / "box.png"
-    r = runner.invoke(app, ["slice", str(box_stl), "-o", str(out), "--preview", str(png), "--quiet",
-                            "--layer-height-mm", "0.2", "--set", "perimeters=3"])
+    r = runner.invoke(
+        app,
+        [
+            "slice",
+            str(box_stl),
+            "-o",
+            str(out),
+            "--preview",
+            str(png),
+            "--quiet",
+            "--layer-height-mm",
+            "0.2",
+            "--set",
+            "perimeters=3",
+        ],
+    )
     assert r.exit_code == 0, r.stderr
     assert out.read_text().count(";LAYER:") == 5
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -38,9 +52,22 @@ def test_slice_writes_gcode_preview_and_summary(tmp_path: Path, box_stl: Path) -
 
 def test_material_override_and_flavor(tmp_path: Path, box_stl: Path) -> None:
     out = tmp_path / "box.gcode"
-    r = runner.invoke(app, ["slice", str(box_stl), "-o", str(out), "--quiet", "--set",
-                            "material.printing.nozzle_temp_c=310", "--set", "flavor=klipper",
-                            "--set", "relative_e=false"])
+    r = runner.invoke(
+        app,
+        [
+            "slice",
+            str(box_stl),
+            "-o",
+            str(out),
+            "--quiet",
+            "--set",
+            "material.printing.nozzle_temp_c=310",
+            "--set",
+            "flavor=klipper",
+            "--set",
+            "relative_e=false",
+        ],
+    )
     assert r.exit_code == 0, r.stderr
     text = out.read_text()
     assert "M109 S310" in text and "TURN_OFF_HEATERS" in text and "M82" in text
@@ -64,7 +91,11 @@ def test_bad_inputs_are_one_line_errors_and_write_nothing(tmp_path: Path, box_st
     _bad([str(holey)], tmp_path, "watertight")
     _bad([str(big)], tmp_path, "build volume")
     _bad([str(box_stl), "--layer-height-mm", "0.35"], tmp_path, "0.8 x")
-    _bad([str(box_stl), "--set", "material.printing.nozzle_temp_c=340"], tmp_path, "max_nozzle_temp_c")
+    _bad(
+        [str(box_stl), "--set", "material.printing.nozzle_temp_c=340"],
+        tmp_path,
+        "max_nozzle_temp_c",
+    )
     _bad([str(box_stl), "--material", "pla"], tmp_path, "unknown material")
     _bad([str(box_stl), "--set", "perimeters=-1"], tmp_path, "perimeters")
 
@@ -81,7 +112,11 @@ def test_gcode_info_errors(tmp_path: Path) -> None:
 @pytest.mark.slow
 def test_robot_gives_one_gcode_per_distinct_part(tmp_path: Path) -> None:
     folder = tmp_path / "robot"
-    r = runner.invoke(app, ["slice", "crawler-lbbl", "-o", str(folder), "--quiet",
-                            "--layer-height-mm", "0.3"])
+    r = runner.invoke(
+        app, ["slice", "crawler-lbbl", "-o", str(folder), "--quiet", "--layer-height-mm", "0.3"]
+    )
     assert r.exit_code == 0, r.stderr
-    assert sorted(p.name for p in folder.glob("*.gcode")) == ["gripper.gcode", "linear-actuator.gcode"]
+    assert sorted(p.name for p in folder.glob("*.gcode")) == [
+        "gripper.gcode",
+        "linear-actuator.gcode",
+    ]

@@ -31,7 +31,9 @@ def test_width_from_area_inverts_area(height: float, width_factor: float) -> Non
     width = height * (1 - math.pi / 4) + width_factor * height
     area = bead_area_mm2(width, height)
     assert float(width_from_area_mm(area, height)) == pytest.approx(width, rel=1e-9)
-    assert Flow.from_spacing(Flow(width, height).spacing_mm, height).width_mm == pytest.approx(width)
+    assert Flow.from_spacing(Flow(width, height).spacing_mm, height).width_mm == pytest.approx(
+        width
+    )
 
 
 def test_with_methods_return_new_values() -> None:

@@ -23,8 +23,10 @@ def test_strip_gets_one_bead_of_its_width_along_the_middle() -> None:
 
 
 def test_tube_wall_gets_one_closed_bead() -> None:
-    ring = shapely.Point(0, 0).buffer(5.675, quad_segs=64).difference(
-        shapely.Point(0, 0).buffer(5.0, quad_segs=64)
+    ring = (
+        shapely.Point(0, 0)
+        .buffer(5.675, quad_segs=64)
+        .difference(shapely.Point(0, 0).buffer(5.0, quad_segs=64))
     )
     paths = gap_fill_paths(ring, 0.1, 0.9, 0.1)
     main = max(paths, key=lambda p: p.lengths_mm.sum())

@@ -31,14 +31,18 @@ def test_lines_tile_the_area_width() -> None:
     segs = rectilinear_lines(area, area, 0.4285, 0.0)
     offsets = _offsets(segs, 0.0)
     assert len(segs) == 10
-    assert offsets[0] == pytest.approx(0.4285 / 2) and offsets[-1] == pytest.approx(4.285 - 0.4285 / 2)
+    assert offsets[0] == pytest.approx(0.4285 / 2) and offsets[-1] == pytest.approx(
+        4.285 - 0.4285 / 2
+    )
 
 
 def test_overlap_extends_line_ends_into_the_loop() -> None:
     area = shapely.box(0, 0, 10, 4.285)
     paths = infill_paths(area, area, 0.4285, 0.45, 0.045, 1.0, 0.0)
     for p in paths:
-        assert p.points[:, 0].min() == pytest.approx(-0.045) and p.points[:, 0].max() == pytest.approx(10.045)
+        assert p.points[:, 0].min() == pytest.approx(-0.045) and p.points[
+            :, 0
+        ].max() == pytest.approx(10.045)
         assert p.role == "solid_infill"
 
 

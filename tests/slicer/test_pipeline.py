@@ -31,9 +31,13 @@ def _shape(name: str) -> Part | trimesh.Trimesh:
     if name == "sphere-20":
         return trimesh.creation.icosphere(subdivisions=4, radius=10.0)
     if name == "torus":
-        return trimesh.creation.torus(major_radius=8.0, minor_radius=3.0, major_sections=64, minor_sections=32)
+        return trimesh.creation.torus(
+            major_radius=8.0, minor_radius=3.0, major_sections=64, minor_sections=32
+        )
     if name == "tube-1.5w":
-        return trimesh.creation.annulus(r_min=5.0, r_max=5.0 + 1.5 * WIDTH, height=4.0, sections=128)
+        return trimesh.creation.annulus(
+            r_min=5.0, r_max=5.0 + 1.5 * WIDTH, height=4.0, sections=128
+        )
     part = load_input(name)
     assert isinstance(part, Part)
     return part
@@ -79,7 +83,9 @@ def test_extruded_volume_matches_the_mesh(name: str, layer_mm: float) -> None:
     assert _volume_floor(name, layer_mm) <= report.volume_ratio <= 1.03, report
 
 
-@pytest.mark.parametrize(("name", "layer_mm"), [("gripper", 0.2), ("sphere-20", 0.2), ("tube-1.5w", 0.1)])
+@pytest.mark.parametrize(
+    ("name", "layer_mm"), [("gripper", 0.2), ("sphere-20", 0.2), ("tube-1.5w", 0.1)]
+)
 def test_flow_temperatures_and_build_volume(name: str, layer_mm: float) -> None:
     result, _ = _sliced(name, layer_mm)
     info = analyze_gcode(result.gcode)
@@ -101,7 +107,12 @@ def test_start_sequence_heats_bed_then_nozzle_before_any_move() -> None:
     lines = [ln for ln in lines if ln]
     first_move = next(i for i, ln in enumerate(lines) if ln.split()[0] in ("G0", "G1", "G28"))
     head = lines[:first_move]
-    assert head.index("M140 S200") < head.index("M190 S200") < head.index("M104 S300") < head.index("M109 S300")
+    assert (
+        head.index("M140 S200")
+        < head.index("M190 S200")
+        < head.index("M104 S300")
+        < head.index("M109 S300")
+    )
     assert "M107" in head and lines[first_move] == "G28"
     assert "HEATER_0_MAXTEMP >= 315" in result.gcode and "BED_MAXTEMP >= 210" in result.gcode
 
@@ -115,11 +126,18 @@ def test_slow_material_slows_every_extruding_move() -> None:
 
 
 def test_retraction_comes_from_the_material() -> None:
-    stringy = load_material("xr-resin", ("printing.retract_length_mm=0.8", "printing.retract_speed_mm_s=20"))
+    stringy = load_material(
+        "xr-resin", ("printing.retract_length_mm=0.8", "printing.retract_speed_mm_s=20")
+    )
     mesh = trimesh.creation.box([6.0, 4.0, 1.0])
     mesh2 = mesh.copy()
     mesh2.apply_translation([10, 0, 0])
-    result = slice_part(trimesh.util.concatenate([mesh, mesh2]), stringy, PRINTER, SliceSettings(layer_height_mm=0.2))
+    result = slice_part(
+        trimesh.util.concatenate([mesh, mesh2]),
+        stringy,
+        PRINTER,
+        SliceSettings(layer_height_mm=0.2),
+    )
     info = analyze_gcode(result.gcode)
     assert info.retractions >= 5  # at least one per layer between the two islands
 

@@ -9,7 +9,11 @@ from ipmcfab.slicer.travel import TravelPlanner
 
 
 def test_travel_across_a_hole_goes_around_it() -> None:
-    ring = shapely.Point(0, 0).buffer(10, quad_segs=32).difference(shapely.Point(0, 0).buffer(6, quad_segs=32))
+    ring = (
+        shapely.Point(0, 0)
+        .buffer(10, quad_segs=32)
+        .difference(shapely.Point(0, 0).buffer(6, quad_segs=32))
+    )
     planner = TravelPlanner((ring,), 0.225, avoid=True)
     (route,) = planner.routes(np.array([[-8.0, 0.0]]), np.array([[8.0, 0.0]]))
     assert not route.hop

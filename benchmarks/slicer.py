@@ -1,0 +1,194 @@
+"""ipmcfab's slicer against PrusaSlicer 2.5 and CuraEngine 4.13 on the paper's parts.
+
+Each tool slices the linear actuator, the gripper and a 20 mm sphere at matching settings
+(0.4 mm nozzle, 0.45 mm lines, 0.1 mm layers, 2 walls, 100 % rectilinear/lines infill,
+300 C nozzle / 200 C bed, no retraction, no skirt). Every tool's G-code is read back with
+ipmcfab's analyser and judged by the same footprint reconstruction against the same mesh
+section (``ipmcfab.slicer.footprint``). ipmcfab is timed in this process (``slice_part``,
+G-code text included); the others as the processes a user would run. A tool that is not
+installed is skipped with a message.
+
+Run: ``.venv/bin/python benchmarks/slicer.py [--runs 5] [--json out.json]``.
+CuraEngine needs Cura's ``fdmprinter.def.json``: set ``CURA_DEFINITIONS`` to its folder, or
+extract Debian's ``cura`` package to /tmp/cura-pkg (``apt-get download cura && dpkg-deb -x
+cura_*.deb /tmp/cura-pkg``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import trimesh
+
+from ipmcfab.geometry import Part, load_input
+from ipmcfab.slicer import SliceSettings, compare_footprint, parse_moves, slice_part
+from ipmcfab.slicer.pipeline import place_on_bed
+from ipmcfab.specs.materials import load_material
+from ipmcfab.specs.printer import load_printer
+
+MATERIAL = load_material("xr-resin")
+PRINTER = load_printer("ipmc-printer")
+LAYER_MM = 0.1
+WIDTH_MM = 0.45
+CENTRE = (PRINTER.build_x_mm / 2, PRINTER.build_y_mm / 2)
+P = MATERIAL.printing
+BED_X, BED_Y = PRINTER.build_x_mm, PRINTER.build_y_mm
+
+PRUSA_ARGS = [
+    "--export-gcode", "--gcode-flavor", "marlin",
+    "--nozzle-diameter", "0.4", "--filament-diameter", "1.75",
+    "--layer-height", str(LAYER_MM), "--first-layer-height", str(LAYER_MM),
+    "--extrusion-width", str(WIDTH_MM), "--first-layer-extrusion-width", str(WIDTH_MM),
+    "--perimeters", "2", "--thin-walls",
+    "--fill-density", "100%", "--fill-pattern", "rectilinear", "--infill-every-layers", "1",
+    "--top-solid-layers", "0", "--bottom-solid-layers", "0", "--skirts", "0",
+    "--temperature", f"{P.nozzle_temp_c:g}", "--first-layer-temperature", f"{P.nozzle_temp_c:g}",
+    "--bed-temperature", f"{P.bed_temp_c:g}", "--first-layer-bed-temperature", f"{P.bed_temp_c:g}",
+    "--retract-length", "0", "--max-volumetric-speed", f"{P.max_volumetric_flow_mm3_s:g}",
+    "--perimeter-speed", "10", "--external-perimeter-speed", "10", "--infill-speed", "10",
+    "--solid-infill-speed", "10", "--top-solid-infill-speed", "10", "--gap-fill-speed", "10",
+    "--first-layer-speed", "5", "--travel-speed", "60",
+    "--bed-shape", f"0x0,{BED_X:g}x0,{BED_X:g}x{BED_Y:g},0x{BED_Y:g}",
+    "--max-print-height", f"{PRINTER.build_z_mm:g}", "--center", f"{CENTRE[0]:g},{CENTRE[1]:g}",
+]  # fmt: skip
+
+# CuraEngine's command line evaluates no formulas: every derived setting is given.
+CURA_SETTINGS = {
+    "machine_width": PRINTER.build_x_mm, "machine_depth": PRINTER.build_y_mm,
+    "machine_height": PRINTER.build_z_mm, "machine_center_is_zero": "false",
+    "machine_heated_bed": "true", "machine_nozzle_size": 0.4, "material_diameter": 1.75,
+    "layer_height": LAYER_MM, "layer_height_0": LAYER_MM,
+    "line_width": WIDTH_MM, "wall_line_width_0": WIDTH_MM, "wall_line_width_x": WIDTH_MM,
+    "skin_line_width": WIDTH_MM, "infill_line_width": WIDTH_MM,
+    "initial_layer_line_width_factor": 100, "wall_line_count": 2,
+    "infill_sparse_density": 100, "infill_pattern": "lines", "infill_line_distance": WIDTH_MM,
+    "top_layers": 0, "bottom_layers": 0,
+    "material_print_temperature": P.nozzle_temp_c,
+    "material_print_temperature_layer_0": P.nozzle_temp_c,
+    "material_initial_print_temperature": P.nozzle_temp_c,
+    "material_final_print_temperature": P.nozzle_temp_c,
+    "material_bed_temperature": P.bed_temp_c, "material_bed_temperature_layer_0": P.bed_temp_c,
+    "retraction_enable": "false", "adhesion_type": "none", "support_enable": "false",
+    "speed_print": 10, "speed_infill": 10, "speed_wall": 10, "speed_wall_0": 10,
+    "speed_wall_x": 10, "speed_topbottom": 10, "speed_layer_0": 5, "speed_print_layer_0": 5,
+    "speed_travel": 60, "speed_travel_layer_0": 60,
+}  # fmt: skip
+
+
+def cura_definitions() -> Path | None:
+    """Folder holding fdmprinter.def.json, or None."""
+    candidates = [os.environ.get("CURA_DEFINITIONS", ""),
+                  "/tmp/cura-pkg/usr/share/cura/resources/definitions",
+                  "/usr/share/cura/resources/definitions"]  # fmt: skip
+    for c in candidates:
+        if c and (Path(c) / "fdmprinter.def.json").is_file():
+            return Path(c)
+    return None
+
+
+def parts() -> dict[str, trimesh.Trimesh]:
+    """The benchmark's meshes, placed on the bed as every tool will print them."""
+    meshes: dict[str, trimesh.Trimesh] = {}
+    for name in ("linear-actuator", "gripper"):
+        part = load_input(name)
+        assert isinstance(part, Part)
+        meshes[name] = part.mesh
+    meshes["sphere-20"] = trimesh.creation.icosphere(subdivisions=4, radius=10.0)
+    return {k: place_on_bed(m, PRINTER)[0] for k, m in meshes.items()}
+
+
+def timed(run: Callable[[], str], runs: int) -> tuple[float, str]:
+    """Median wall time (s) of ``runs`` calls of ``run``, and the G-code of the last one."""
+    times, text = [], ""
+    for _ in range(runs):
+        start = time.perf_counter()
+        text = run()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times), text
+
+
+def run_ipmcfab(mesh: trimesh.Trimesh, work: Path) -> str:
+    return slice_part(mesh, MATERIAL, PRINTER, SliceSettings(layer_height_mm=LAYER_MM)).gcode
+
+
+def run_prusa(mesh: trimesh.Trimesh, work: Path) -> str:
+    stl, out = work / "part.stl", work / "prusa.gcode"
+    mesh.export(stl)
+    subprocess.run(["prusa-slicer", *PRUSA_ARGS, "--output", str(out), str(stl)],
+                   check=True, capture_output=True)  # fmt: skip
+    return out.read_text()
+
+
+def run_cura(mesh: trimesh.Trimesh, work: Path) -> str:
+    stl, out = work / "part-cura.stl", work / "cura.gcode"
+    moved = mesh.copy()
+    moved.apply_translation([-CENTRE[0], -CENTRE[1], 0.0])  # Cura adds the bed centre back
+    moved.export(stl)
+    defs = cura_definitions()
+    args = ["CuraEngine", "slice", "-j", str(defs / "fdmprinter.def.json")]  # type: ignore[operator]
+    for key, value in CURA_SETTINGS.items():
+        args += ["-s", f"{key}={value}"]
+    args += ["-e0", "-s", "machine_nozzle_size=0.4", "-s", "material_diameter=1.75"]
+    subprocess.run([*args, "-l", str(stl), "-o", str(out)], check=True, capture_output=True)
+    return out.read_text()
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--runs", type=int, default=5)
+    parser.add_argument("--json", type=Path, default=None)
+    parser.add_argument("--parts", nargs="*", default=None)
+    args = parser.parse_args()
+    tools: dict[str, Callable[[trimesh.Trimesh, Path], str]] = {"ipmcfab": run_ipmcfab}
+    if shutil.which("prusa-slicer"):
+        tools["prusa-slicer"] = run_prusa
+    else:
+        print("skipped prusa-slicer: not installed")
+    if shutil.which("CuraEngine") and cura_definitions():
+        tools["CuraEngine"] = run_cura
+    else:
+        print("skipped CuraEngine: not installed or fdmprinter.def.json not found (see --help)")
+    rows = []
+    header = (
+        f"{'part':<16} {'tool':<13} {'wall s':>8} {'x ipmcfab':>9} {'coverage':>9} "
+        f"{'overflow':>9} {'volume':>7} {'layers':>6}"
+    )
+    print(header)
+    print("-" * len(header))
+    for part, mesh in parts().items():
+        if args.parts and part not in args.parts:
+            continue
+        base = None
+        for tool, run in tools.items():
+            with tempfile.TemporaryDirectory() as tmp:
+                job = functools.partial(run, mesh, Path(tmp))
+                seconds, text = timed(job, args.runs)
+            report = compare_footprint(parse_moves(text)[0], mesh, PRINTER.filament_diameter_mm)
+            base = seconds if tool == "ipmcfab" else base
+            ratio = seconds / base if base else float("nan")
+            rows.append({"part": part, "tool": tool, "wall_s": seconds, "ratio_to_ipmcfab": ratio,
+                         "coverage": report.coverage, "overflow": report.overflow,
+                         "volume_ratio": report.volume_ratio, "layers": report.layers})  # fmt: skip
+            print(
+                f"{part:<16} {tool:<13} {seconds:8.2f} {ratio:9.2f} {report.coverage:9.4f} "
+                f"{report.overflow:9.4f} {report.volume_ratio:7.3f} {report.layers:6d}",
+                flush=True,
+            )
+    if args.json:
+        args.json.write_text(json.dumps(rows, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
