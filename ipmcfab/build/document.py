@@ -108,7 +108,8 @@ def _inline_html(text: str) -> str:
         elif code is not None:
             out.append(f"<code>{html.escape(code)}</code>")
         else:
-            out.append(f'<a href="{html.escape(target, quote=True)}">{html.escape(label)}</a>')
+            href = html.escape(target, quote=True)
+            out.append(f'<a href="{href}">{_inline_html(label)}</a>')
         pos = m.end()
     out.append(html.escape(text[pos:]))
     return "".join(out)

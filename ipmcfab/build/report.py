@@ -15,6 +15,7 @@ from ipmcfab.build.results import BuildResult, GaitBuild, RobotBuild
 from ipmcfab.build.robot import paired_rows
 from ipmcfab.build.summary import hours_text, summary_document
 from ipmcfab.build.timeline import PRINT_HANDS_ON_MIN, PRINT_SETUP_MIN
+from ipmcfab.estimate import ParameterRow
 
 __all__ = ["report_blocks", "summary_document", "FILE_DESCRIPTIONS"]
 
@@ -82,7 +83,7 @@ def _overview(result: BuildResult) -> list[Block]:
     return [
         Heading(f"ipmcfab build: {result.name}", 1),
         Paragraph(intro),
-        Table(("", ""), tuple(rows)),
+        Table(("At a glance", ""), tuple(rows)),
         Paragraph(
             f"Material XR resin (Nafion precursor) on the `ipmc-printer`, chemistry recipe "
             f"`carrico2019`; seed {result.seed}. Every number below comes from the stage that "
@@ -134,11 +135,11 @@ def _print_section(result: BuildResult, folder: Path) -> list[Block]:
         blocks += [
             Heading(f"{part.name}", 3),
             Paragraph(
-                f"{part.kind.replace('_', ' ')}, {part.volume_mm3:.1f} mm^3, plated area "
-                f"{part.plated_area_mm2:.1f} mm^2; {info.layers} layers, filament "
-                f"{info.filament_mm:.0f} mm ({info.filament_mm3:.1f} mm^3), nozzle "
+                f"{part.kind.replace('_', ' ')}, {part.volume_mm3:.1f} mm³, plated area "
+                f"{part.plated_area_mm2:.1f} mm²; {info.layers} layers, filament "
+                f"{info.filament_mm:.0f} mm ({info.filament_mm3:.1f} mm³), nozzle "
                 f"{info.max_nozzle_temp_c:g} C, bed {info.max_bed_temp_c:g} C, peak flow "
-                f"{info.max_volumetric_flow_mm3_s:.2f} mm^3/s. Files: "
+                f"{info.max_volumetric_flow_mm3_s:.2f} mm³/s. Files: "
                 + ", ".join(_link(part.files[r]) for r in ("gcode", "stl", "regions_ply"))
                 + "."
             ),
@@ -201,17 +202,17 @@ def _wet_section(result: BuildResult) -> list[Block]:
     blocks: list[Block] = [
         Heading("Wet work: hydrolysis, plating, segmentation"),
         Paragraph(
-            f"Hydrolysis at {h.temperature_c:g} C to a depth of **{h.depth_um:.0f} um** (the "
+            f"Hydrolysis at {h.temperature_c:g} C to a depth of **{h.depth_um:.0f} µm** (the "
             f"deepest interior point, from the mesh): {h.reaction_min:.0f} min + "
             f"{h.dwell_min:g} min dwell = **{hours_text(h.total_min)}**. Bath "
             f"{bath.volume_ml:.0f} mL: {bath.koh_pellets_g:.1f} g KOH pellets, "
             f"{bath.dmso_ml:.1f} mL DMSO, {bath.water_ml:.1f} mL water. Plating: "
             f"{pt.cycles} cycles, each {pt.salt_g_per_cycle:.2f} g of Pt salt in "
             f"{pt.bath_ml:.0f} mL ({pt.salt_g_per_l:.1f} g/L) for "
-            f"{pt.plated_area_mm2:.0f} mm^2 of electrode."
+            f"{pt.plated_area_mm2:.0f} mm² of electrode."
         ),
         Table(
-            ("part", "copies", "depth (um)", "hydrolysis", "wet work alone", "protocol"),
+            ("part", "copies", "depth (µm)", "hydrolysis", "wet work alone", "protocol"),
             rows,
             numeric=(1, 2, 3, 4),
             caption="Each part's own protocol, for making it alone; a robot's pieces share the "
@@ -223,37 +224,39 @@ def _wet_section(result: BuildResult) -> list[Block]:
     return blocks
 
 
+def _parameter_row(label: str, source: str, row: ParameterRow) -> tuple[str, ...]:
+    return (
+        label,
+        source,
+        f"{row.resistance_ohm:.0f}",
+        f"{row.capacitance_mf:.1f}",
+        f"{row.tau_s:.2f}",
+        _fmt(row.m1_g, ".2f"),
+        _fmt(row.m2_g, ".2f"),
+        _fmt(row.b_dyn_s_per_cm, ".0f"),
+        _fmt(row.c_dyn_s_per_cm, ".0f"),
+        _fmt(row.k_n_per_cm, ".2f"),
+    )
+
+
 def _parameter_section(robot: RobotBuild) -> list[Block]:
     rows = []
     for est, meas in paired_rows(robot.rows):
-        for row, label in ((est, f"{est.label}: estimate"), (meas, "measured (Table 1, ")):
-            if row is None:
-                continue
-            name = label if row is est else f"{label}{row.label})"
-            rows.append(
-                (
-                    name,
-                    f"{row.resistance_ohm:.0f}",
-                    f"{row.capacitance_mf:.1f}",
-                    f"{row.tau_s:.2f}",
-                    _fmt(row.m1_g, ".2f"),
-                    _fmt(row.m2_g, ".2f"),
-                    _fmt(row.b_dyn_s_per_cm, ".0f"),
-                    _fmt(row.c_dyn_s_per_cm, ".0f"),
-                    _fmt(row.k_n_per_cm, ".2f"),
-                )
-            )
+        rows.append(_parameter_row(est.label, "estimate from geometry", est))
+        if meas is not None:
+            rows.append(_parameter_row("", f"measured: Table 1, {meas.label}", meas))
     return [
         Heading("Actuator parameters"),
         Paragraph(
-            "Each actuator estimated from the printed geometry beside the paper's measured "
-            "value (Table 1) it stands for, in Table 1's units. The gait below uses the "
+            "Each actuator estimated from the printed geometry, beside the paper's measured "
+            "actuator (Table 1) it stands for, in Table 1's units. The gait below uses the "
             f"robot spec's choice: **{robot.gait.parameters}** parameters. Files: "
             f"{_link(robot.files['parameters_txt'])}, {_link(robot.files['parameters_json'])}."
         ),
         Table(
             (
                 "actuator",
+                "source",
                 "R (ohm)",
                 "C (mF)",
                 "tau (s)",
@@ -264,9 +267,9 @@ def _parameter_section(robot: RobotBuild) -> list[Block]:
                 "k (N/cm)",
             ),
             tuple(rows),
-            numeric=tuple(range(1, 9)),
-            caption="'-' where the quantity is not defined for the actuator (legs have no m2, "
-            "b or k).",
+            numeric=tuple(range(2, 10)),
+            caption="'-' where Table 1 gives no value or the quantity does not apply (a leg "
+            "has no m2, b or k).",
         ),
     ]
 
@@ -317,13 +320,13 @@ def _gait_section(robot: RobotBuild, folder: Path) -> list[Block]:
             g.files["trajectory"],
             (folder / g.files["trajectory"]).read_bytes(),
             "Simulated rear, central and front positions under the proposed gait (like Fig. 8).",
-            80,
+            62,
         ),
         Image(
             g.files["convergence"],
             (folder / g.files["convergence"]).read_bytes(),
             "Speed of each evaluated gait and of the recommendation after each evaluation.",
-            70,
+            58,
         ),
     ]
 

@@ -8,6 +8,8 @@ drive waveforms (``ipmcfab.learning.waveforms``). Everything goes under ``robot/
 
 from __future__ import annotations
 
+import contextlib
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -38,15 +40,17 @@ __all__ = [
     "parameter_stage",
     "paired_rows",
     "gait_stage",
+    "one_blas_thread",
     "gait_document",
 ]
 
 ROBOT_FOLDER = "robot"
 
-#: Evaluations of the gait optimisation. assumption: the paper's BO reached its gaits within
-#: about 20-30 trials on the robot (Results, Fig. 6-7); 24 keeps ``ipmcfab build`` well under a
-#: minute on two cores while leaving the optimiser 22 trials after its 2 initial ones.
-DEFAULT_EVALUATIONS = 24
+#: Evaluations of the gait optimisation. assumption: on the robot the paper's BO converged
+#: after 15-20 evaluations (Results, Fig. 9), but on the model from a zero gait the learning
+#: package's BO needs more (measured, seeds 0 / 1: 24 evaluations 1.78 / 0.83 cm/min, 40: 2.90
+#: / 1.34, 60: 3.00 / 2.76, against 2.90 for the paper's gait); 60 cost about 4 s of CPU.
+DEFAULT_EVALUATIONS = 60
 
 #: Samples per second of the drive waveforms. assumption: 1000 samples per 20 s period of the
 #: 0.05 Hz drive; successive samples differ by at most 2 pi f A / rate = 19 mV at 3 V, far
@@ -104,6 +108,23 @@ def paired_rows(
     return list(zip(estimated, measured, strict=True))
 
 
+@contextlib.contextmanager
+def one_blas_thread() -> Iterator[None]:
+    """Limit BLAS to one thread while the optimiser runs (when threadpoolctl is installed).
+
+    The GP's matrices are tiny (tens of rows): two BLAS threads on a busy two-core machine
+    made the optimisation 4x more CPU and up to 40x more wall-clock (measured: 93 s against
+    2 s for 24 evaluations at load 12), and never help.
+    """
+    try:
+        from threadpoolctl import threadpool_limits  # type: ignore[import-untyped]
+    except ImportError:
+        yield
+        return
+    with threadpool_limits(limits=1, user_api="blas"):
+        yield
+
+
 def gait_stage(
     assembly: Assembly,
     spec_path: Path,
@@ -120,7 +141,8 @@ def gait_stage(
     positions), ``gait-convergence.png`` and ``waveforms.csv``.
     """
     spec = assembly.spec
-    run = optimize_gait(str(spec_path), "bo", "best", evaluations, seed=seed, progress=progress)
+    with one_blas_thread():
+        run = optimize_gait(str(spec_path), "bo", "best", evaluations, seed=seed, progress=progress)
     phases = np.asarray(run.best_phases_deg, dtype=float)
     model = model_for_robot(spec, spec_path)
     trajectory = simulate(model, phases, AMPLITUDE_V, FREQUENCY_HZ, DURATION_S)
@@ -132,11 +154,10 @@ def gait_stage(
     )
     folder = out / ROBOT_FOLDER
     folder.mkdir(parents=True, exist_ok=True)
-    gait_text = ", ".join(f"{n} {p:.0f}" for n, p in zip(run.actuators, phases, strict=True))
     plot_trajectory(
         trajectory,
         folder / "gait-trajectory.png",
-        title=f"{spec.name}: {gait_text} deg; {trajectory.speed_cm_min:.2f} cm/min (model)",
+        title=f"{spec.name}, proposed gait: {trajectory.speed_cm_min:.2f} cm/min (model)",
     )
     plot_run(run, folder / "gait-convergence.png")
     waves = drive_waveforms(

@@ -33,20 +33,27 @@ def _stage_bars(enabled: bool) -> Iterator[ProgressCallback]:
         TimeElapsedColumn(),
     )
     tasks: dict[str, TaskID] = {}
-    with Progress(*columns, console=Console(stderr=True)) as bars:
+    # Started at the first stage, so an input rejected before any work prints only its error.
+    bars = Progress(*columns, console=Console(stderr=True))
 
-        def update(done: int, total: int, label: str) -> None:
-            stage = label.split(":", 1)[0]
-            if stage not in tasks:
-                for task in tasks.values():
-                    bars.update(task, completed=bars.tasks[task].total or 1)
-                    bars.stop_task(task)
-                tasks[stage] = bars.add_task(stage, total=max(total, 1))
-            bars.update(tasks[stage], completed=done, total=max(total, 1))
+    def update(done: int, total: int, label: str) -> None:
+        stage = label.split(":", 1)[0]
+        if not tasks:
+            bars.start()
+        if stage not in tasks:
+            for task in tasks.values():
+                bars.update(task, completed=bars.tasks[task].total or 1)
+                bars.stop_task(task)
+            tasks[stage] = bars.add_task(stage, total=max(total, 1))
+        bars.update(tasks[stage], completed=done, total=max(total, 1))
 
+    try:
         yield update
         for task in tasks.values():
             bars.update(task, completed=bars.tasks[task].total or 1)
+    finally:
+        if tasks:
+            bars.stop()
 
 
 def summary_lines(result: BuildResult, seconds: float) -> list[str]:
@@ -56,7 +63,8 @@ def summary_lines(result: BuildResult, seconds: float) -> list[str]:
     what = f"robot {result.robot.chain}" if result.robot else "part"
     lines = [
         f"built {result.name} ({what}) into {out}/ in {seconds:.1f} s: {len(result.files)} files",
-        f"  print      {pieces} pieces, {hours_text(t.stage_min('print'))} "
+        f"  print      {pieces} piece{'s' if pieces > 1 else ''}, "
+        f"{hours_text(t.stage_min('print'))} "
         + "("
         + ", ".join(f"{p.copies} x {p.name}" for p in result.parts)
         + ")",
