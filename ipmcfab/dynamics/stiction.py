@@ -112,6 +112,7 @@ def simulate_with_stiction(
         hold[:, i] = -mass * d_accel[:, node] - others * d_rate[:, node] + (total_drag - own)
     margin = (band - np.abs(hold)).tolist()
     leg_rate = d_rate[:, legs].tolist()
+    leg_pos = d[:, legs].tolist()
     velocity = 0.0
     centre = np.zeros(t.size)
     stuck_trace = np.full(t.size, -1, dtype=np.int64)
@@ -123,7 +124,7 @@ def simulate_with_stiction(
     for k in range(n_steps):
         if stuck >= 0:
             new_velocity = -leg_rate[k + 1][stuck]
-            x += 0.5 * dt * (velocity + new_velocity)
+            x -= leg_pos[k + 1][stuck] - leg_pos[k][stuck]  # the pinned node stays put
             if margin[k + 1][stuck] < 0.0:
                 stuck = -1
         else:
