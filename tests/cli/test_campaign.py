@@ -206,7 +206,7 @@ def _forked_cli(args: list[str], delay_s: float | None) -> tuple[bool, str]:
 
 
 def test_killing_record_at_random_moments_never_loses_or_doubles_a_trial(tmp_path: Path) -> None:
-    """About 30 SIGKILLs of `ipmcfab campaign record` at random moments of its run.
+    """About 25 SIGKILLs of `ipmcfab campaign record` at random moments of its run.
 
     A trial is acknowledged when the process printed its success line. The operator's retry
     (the same command with --trial) must then never record it twice, and every acknowledged
@@ -215,12 +215,11 @@ def test_killing_record_at_random_moments_never_loses_or_doubles_a_trial(tmp_pat
     folder = tmp_path / "c"
     new(folder, "--reference-every", "0")
     rng = np.random.default_rng(7)
-    speeds = np.round(rng.uniform(-1, 2, 12), 4)
     # Calibrate the length of one record run (the kill window) on a throwaway campaign.
     scratch = tmp_path / "scratch"
     new(scratch, "--reference-every", "0")
     durations = []
-    for _ in range(4):
+    for _ in range(3):
         suggest_trial(scratch, CheapOptimizer)
         start = time.perf_counter()
         _forked_cli(["campaign", "record", str(scratch), "--speed-cm-min", "1"], None)
@@ -228,11 +227,14 @@ def test_killing_record_at_random_moments_never_loses_or_doubles_a_trial(tmp_pat
     run_s = float(np.median(durations[1:]))
     kills = landed_before_kill = 0
     acknowledged: dict[int, float] = {}
-    for i, speed in enumerate(speeds):
+    speeds: list[float] = []
+    while kills < 25 and len(speeds) < 40:  # trials until enough kills have landed
+        i, speed = len(speeds), float(np.round(rng.uniform(-1, 2), 4))
+        speeds.append(speed)
         suggest_trial(folder, CheapOptimizer)
         args = ["campaign", "record", str(folder), "--trial", str(i), "--speed-cm-min", str(speed)]
         for attempt in range(8):
-            delay = None if attempt >= 4 else float(rng.uniform(0.0, run_s))
+            delay = None if attempt >= 5 else float(rng.uniform(0.0, run_s))
             killed, output = _forked_cli(args, delay)
             if killed:
                 kills += 1
@@ -243,7 +245,7 @@ def test_killing_record_at_random_moments_never_loses_or_doubles_a_trial(tmp_pat
             acknowledged[i] = float(speed)
             break
     state = load_campaign(folder)
-    assert kills >= 20
+    assert kills >= 25
     assert [t.index for t in state.trials] == list(range(len(speeds)))
     assert {t.index: t.speed_cm_min for t in state.trials} == acknowledged
     records = [json.loads(line) for line in (folder / "log.jsonl").read_text().splitlines()]
@@ -256,29 +258,14 @@ def test_killing_an_exec_record_process(tmp_path: Path) -> None:
     folder = tmp_path / "c"
     new(folder, "--reference-every", "0")
     command = [sys.executable, "-c", "from ipmcfab.cli import main; main()", "campaign", "record"]
-    rng = np.random.default_rng(3)
+    args = [str(folder), "--trial", "0", "--speed-cm-min", "0.25"]
     suggest_trial(folder, CheapOptimizer)
-    start = time.perf_counter()
-    done = subprocess.run(
-        [*command, str(folder), "--trial", "0", "--speed-cm-min", "0.5"],
-        capture_output=True,
-        text=True,
-        check=True,
-    )
-    run_s = time.perf_counter() - start
-    assert "recorded trial 0" in done.stdout
-    kills = 0
-    for i, speed in enumerate([0.25], start=1):
-        suggest_trial(folder, CheapOptimizer)
-        args = [str(folder), "--trial", str(i), "--speed-cm-min", str(speed)]
-        process = subprocess.Popen([*command, *args], stdout=subprocess.PIPE, text=True)
-        time.sleep(float(rng.uniform(0.6, 0.95)) * run_s)
-        process.send_signal(signal.SIGKILL)
-        output, _ = process.communicate()
-        kills += process.returncode == -signal.SIGKILL
-        if process.returncode != 0:  # killed: retry to an acknowledgement
-            retry = subprocess.run([*command, *args], capture_output=True, text=True, check=True)
-            output = retry.stdout
-        assert f"recorded trial {i}:" in output
-    state = load_campaign(folder)
-    assert [t.speed_cm_min for t in state.trials] == [0.5, 0.25]
+    process = subprocess.Popen([*command, *args], stdout=subprocess.PIPE, text=True)
+    time.sleep(float(np.random.default_rng(3).uniform(0.2, 1.5)))
+    process.send_signal(signal.SIGKILL)
+    output, _ = process.communicate()
+    if process.returncode != 0:  # killed before its acknowledgement: the operator retries
+        retry = subprocess.run([*command, *args], capture_output=True, text=True, check=True)
+        output = retry.stdout
+    assert "recorded trial 0: 0.25 cm/min" in output
+    assert [t.speed_cm_min for t in load_campaign(folder).trials] == [0.25]

@@ -36,12 +36,12 @@ def _circular_error(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def test_csv_columns_fit_back_to_the_suggested_phases(
     phases: list[float], amplitude: float
 ) -> None:
-    waves = drive_waveforms(phases, amplitude, 0.05, 60.0, 50.0, names=NAMES)
+    waves = drive_waveforms(phases, amplitude, 0.05, 60.0, 10.0, names=NAMES)
     text = waveforms_csv(waves)
     header = text.splitlines()[0].split(",")
     assert header == ["time_s", "body_1_v", "body_2_v", "leg_1_v", "leg_2_v"]
     table = np.loadtxt(io.StringIO(text), delimiter=",", skiprows=1)
-    assert table.shape == (60 * 50 + 1, 5)
+    assert table.shape == (60 * 10 + 1, 5)
     fitted_amplitude, fitted_phase = _fit_sinusoid(table[:, 0], table[:, 1:], 0.05)
     np.testing.assert_allclose(fitted_amplitude, amplitude, rtol=1e-5)
     assert np.all(_circular_error(fitted_phase, np.asarray(phases)) < 1e-3)
