@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import trimesh
+from scipy.spatial import cKDTree
 
 from ipmcfab.errors import MeshError
 from ipmcfab.process.distance import SurfaceDistance
@@ -79,6 +80,27 @@ def _seeds(
     return points, np.vstack([normals[faces], normals[picked]])
 
 
+def _seeds_near(
+    mesh: trimesh.Trimesh,
+    normals: np.ndarray,
+    around: np.ndarray,
+    radius_mm: float,
+    count: int,
+    rng: np.random.Generator,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Random surface points on the faces whose centroid is within radius_mm of ``around``."""
+    centroids = np.asarray(mesh.triangles_center)
+    hits = cKDTree(centroids).query_ball_point(around, r=radius_mm)
+    faces = np.unique(np.fromiter((f for h in hits for f in h), dtype=np.int64))
+    if len(faces) == 0:
+        return np.zeros((0, 3)), np.zeros((0, 3))
+    area = np.asarray(mesh.area_faces)[faces]
+    picked = faces[rng.choice(len(faces), size=count, p=area / area.sum())]
+    bary = rng.dirichlet(np.ones(3), size=count)
+    points = np.einsum("ij,ijk->ik", bary, np.asarray(mesh.triangles)[picked])
+    return points, normals[picked]
+
+
 def _shrink_balls(
     surface: SurfaceDistance,
     p: np.ndarray,
@@ -131,12 +153,23 @@ def _polish(
 
 
 def _distinct_best(centres: np.ndarray, radius: np.ndarray, keep: int) -> np.ndarray:
-    """Indices of up to ``keep`` largest balls whose centres are not near a better one's."""
-    order = np.argsort(radius)[::-1]
-    order = order[radius[order] > 0][: 20 * keep]
-    gap = np.linalg.norm(centres[order][:, None] - centres[order][None, :], axis=2)
-    near_better = np.triu(gap < 0.1 * radius[order][:, None], k=1).any(axis=0)
-    return order[~near_better][:keep]
+    """Indices of up to ``keep`` large balls spread over the part (farthest-point order).
+
+    The largest ball comes first; each next one is, among the balls within 20 % of the
+    largest, the one farthest from those already chosen. A plateau of equal balls (under a
+    flat face) then cannot crowd out a slightly smaller ball elsewhere that polishes higher.
+    """
+    order = np.flatnonzero(radius >= 0.8 * radius.max())
+    order = order[np.argsort(radius[order])[::-1]][: 50 * keep]
+    chosen = [0]
+    gap = np.linalg.norm(centres[order] - centres[order[0]], axis=1)
+    while len(chosen) < min(keep, len(order)):
+        nxt = int(np.argmax(gap))
+        if gap[nxt] <= 0.05 * radius[order[0]]:
+            break
+        chosen.append(nxt)
+        gap = np.minimum(gap, np.linalg.norm(centres[order] - centres[order[nxt]], axis=1))
+    return order[chosen]
 
 
 def penetration_depth(
@@ -167,6 +200,12 @@ def penetration_depth(
     radius, centres = _shrink_balls(surface, p, n, r0, iterations=25, settle=1e-3)
     if not np.any(radius > 0):
         raise MeshError("no inscribed ball found: is the mesh a solid with outward normals?")
+    # Second round: more seeds around where the best balls touch, so that a small peak of
+    # the inscribed radius next to a wide plateau (a pocket floor) is not missed.
+    best = _distinct_best(centres, radius, 2 * keep)
+    p2, n2 = _seeds_near(mesh, normals, p[best], float(radius.max()), n_seeds, rng)
+    r2, c2 = _shrink_balls(surface, p2, n2, r0, iterations=25, settle=1e-3)
+    p, radius, centres = np.vstack([p, p2]), np.concatenate([radius, r2]), np.vstack([centres, c2])
     top = _distinct_best(centres, radius, keep)
     report(progress, 2, 3, "polishing the deepest point")
     # The ball centres are measured again: their exact distance is the certified depth.

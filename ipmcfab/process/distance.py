@@ -40,7 +40,8 @@ def covering_samples(triangles: np.ndarray, spacing_mm: float) -> tuple[np.ndarr
 
     triangles : (m, 3, 3) float, vertices in mm.
     spacing_mm : lattice step along each edge; every point of a triangle is then within
-        2 * spacing_mm of one of its own samples.
+        2 * spacing_mm of one of its own samples (a triangle smaller than the step gets its
+        centroid only).
     Returns (points (k, 3) float mm, face (k,) int) with the triangle of each sample.
     """
     if triangles.ndim != 3 or triangles.shape[1:] != (3, 3):
@@ -57,7 +58,11 @@ def covering_samples(triangles: np.ndarray, spacing_mm: float) -> tuple[np.ndarr
     origin, e1, e2 = tri[:, 0], tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
     n1 = np.maximum(1, np.ceil(np.linalg.norm(e1, axis=1) / spacing_mm)).astype(np.int64)
     n2 = np.maximum(1, np.ceil(np.linalg.norm(e2, axis=1) / spacing_mm)).astype(np.int64)
-    counts = (n1 + 1) * (n2 + 1)
+    # A triangle whose short edges are both within the spacing gets one sample, its centroid:
+    # every point of it is then within its longest edge (<= 2 * spacing) of that sample, and
+    # a finely tessellated surface does not get three samples per triangle.
+    small = (n1 == 1) & (n2 == 1)
+    counts = np.where(small, 0, (n1 + 1) * (n2 + 1))
     face = np.repeat(np.arange(len(tri)), counts)
     start = np.repeat(np.cumsum(counts) - counts, counts)
     k = np.arange(counts.sum()) - start
@@ -68,6 +73,9 @@ def covering_samples(triangles: np.ndarray, spacing_mm: float) -> tuple[np.ndarr
     keep = u + v <= 1.0 + 1e-12
     face, u, v = face[keep], u[keep], v[keep]
     points = origin[face] + u[:, None] * e1[face] + v[:, None] * e2[face]
+    tiny = np.flatnonzero(small)
+    points = np.vstack([points, triangles[tiny].mean(axis=1)])
+    face = np.concatenate([face, tiny])
     return points, face
 
 
@@ -87,7 +95,7 @@ class SurfaceDistance:
         self._samples = points
         self._sample_face = face
         self._tree = cKDTree(points)
-        self._k_max = 2048
+        self._brute_faces = 2048
 
     def nearest(self, points: np.ndarray) -> NearestSurface:
         """Return the nearest surface point of each query.
@@ -105,25 +113,37 @@ class SurfaceDistance:
         n_samples = len(self._samples)
         k = min(128, n_samples)
         n_faces = len(self._triangles)
-        # Ask for more samples while that is cheaper than measuring every triangle. A crowded
-        # neighbourhood (the centre of a sphere sees every triangle at nearly the same
-        # distance) ends in brute force.
-        while len(pending) and k < n_faces and k <= self._k_max:
-            sample_dist, sample = self._tree.query(q[pending], k=k)
-            sample_dist = sample_dist.reshape(len(pending), k)
-            faces = np.sort(self._sample_face[sample.reshape(len(pending), k)], axis=1)
+        if k < n_faces:
+            sample_dist, sample = self._tree.query(q, k=k)
+            faces = np.sort(self._sample_face[sample.reshape(n, k)], axis=1)
             fresh = np.ones_like(faces, dtype=bool)
             fresh[:, 1:] = faces[:, 1:] != faces[:, :-1]
             row, col = np.nonzero(fresh)
-            self._update(q, pending[row], faces[row, col], dist, closest, face)
+            self._update(q, row, faces[row, col], dist, closest, face)
             # A triangle none of whose samples is among the k nearest is at least
             # (k-th sample distance - cover) away: if that is no closer, the search is done.
-            bound = sample_dist[:, -1] - self.cover_mm if k < n_samples else np.inf
-            pending = pending[bound < dist[pending]]
-            if k == n_samples or n_faces <= 4 * k:
-                break
-            k = min(4 * k, n_samples)
+            bound = sample_dist.reshape(n, k)[:, -1] - self.cover_mm
+            pending = pending[bound < dist]
+        if len(pending) and n_faces > self._brute_faces:
+            # Crowded neighbourhoods (the axis of a rod): every sample within the best
+            # distance so far plus the cover names a candidate, and the nearest is among them.
+            # Where that is more samples than triangles, measuring every triangle is cheaper.
+            radius = dist[pending] + self.cover_mm
+            count = self._tree.query_ball_point(q[pending], r=radius, return_length=True)
+            ball = count <= 2 * n_faces
+            crowded, pending, radius = pending[~ball], pending[ball], radius[ball]
+            hits = self._tree.query_ball_point(q[pending], r=radius)
+            lengths = np.fromiter((len(h) for h in hits), dtype=np.int64, count=len(pending))
+            sample = np.fromiter(
+                (s for h in hits for s in h), dtype=np.int64, count=int(lengths.sum())
+            )
+            owner = np.repeat(pending, lengths)
+            pair = np.unique(owner * n_faces + self._sample_face[sample])
+            self._update(q, pair // n_faces, pair % n_faces, dist, closest, face)
+            pending = crowded
         if len(pending):
+            # Small meshes: measuring every triangle is the cheapest (the centre of a sphere
+            # sees all of them at nearly the same distance).
             self._brute_force(q, pending, dist, closest, face)
         return NearestSurface(dist, closest, face)
 
@@ -137,6 +157,8 @@ class SurfaceDistance:
         face: np.ndarray,
     ) -> None:
         """Measure (owner, face) pairs exactly and keep each owner's nearest."""
+        if len(owner) == 0:
+            return
         point = trimesh.triangles.closest_point(self._triangles[faces], q[owner])
         d = np.linalg.norm(point - q[owner], axis=1)
         order = np.lexsort((d, owner))

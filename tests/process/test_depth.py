@@ -42,16 +42,37 @@ def test_actuator_ring_needs_half_its_wall(actuator: Part) -> None:
     assert result.depth_mm == pytest.approx(info["wall_mm"] / 2, rel=0.02)
 
 
+def _winding_number(mesh: trimesh.Trimesh, point: np.ndarray) -> float:
+    """Generalised winding number (1 inside, 0 outside), Van Oosterom & Strackee."""
+    a, b, c = (mesh.triangles - point).transpose(1, 0, 2)
+    la, lb, lc = (np.linalg.norm(x, axis=1) for x in (a, b, c))
+    num = np.einsum("ij,ij->i", a, np.cross(b, c))
+    den = (
+        la * lb * lc
+        + np.einsum("ij,ij->i", a, b) * lc
+        + np.einsum("ij,ij->i", b, c) * la
+        + np.einsum("ij,ij->i", c, a) * lb
+    )
+    return float(2 * np.arctan2(num, den).sum() / (4 * np.pi))
+
+
 def test_preset_actuator_is_set_by_its_end_blocks(actuator: Part) -> None:
-    # The ring needs wall/2 = 0.4 mm, but the end blocks are solid under their pockets:
-    # (height - pocket height) / 2 of material lies between the pocket floor and the base.
+    # The ring needs wall/2 = 0.4 mm, but the end blocks are solid: under each pocket a
+    # (height - pocket height) / 2 = 1.5 mm ball fits, and beside the pocket's lower edge,
+    # against the ring's inner face, a slightly larger one (about 1.516 mm).
     info = actuator.info
     result = penetration_depth(actuator.mesh)
-    expected = (info["height_mm"] - info["pocket_height_mm"]) / 2
-    assert result.depth_mm == pytest.approx(expected, rel=0.02)
+    under_pocket = (info["height_mm"] - info["pocket_height_mm"]) / 2
+    assert under_pocket * (1 - 1e-6) <= result.depth_mm <= under_pocket * 1.02
     assert result.depth_mm > info["wall_mm"] / 2
     x = abs(result.deepest_point_mm[0])
     assert info["a_mm"] - info["wall_mm"] < x < info["length_mm"] / 2  # inside an end block
+    # The reported point is inside and exactly that far from every triangle.
+    point = np.array(result.deepest_point_mm)
+    assert _winding_number(actuator.mesh, point) == pytest.approx(1.0, abs=1e-6)
+    tri = actuator.mesh.triangles
+    closest = trimesh.triangles.closest_point(tri, np.repeat(point[None], len(tri), axis=0))
+    assert np.linalg.norm(closest - point, axis=1).min() == pytest.approx(result.depth_mm)
 
 
 @settings(max_examples=8)

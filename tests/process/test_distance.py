@@ -46,3 +46,16 @@ def test_cover_samples_lie_on_their_triangles_and_cover_them() -> None:
     inside = bary @ tri[0]
     gap = np.linalg.norm(inside[:, None] - points[None], axis=2).min(axis=1)
     assert gap.max() <= 2 * 0.25
+
+
+def test_distance_equals_brute_force_near_a_rod_axis() -> None:
+    # Points near the core circle of a torus see a whole ring of triangles at nearly one
+    # distance: the crowded branch (more than 2048 triangles) must still be exact.
+    mesh = trimesh.creation.torus(10.0, 2.0, major_sections=72, minor_sections=36)
+    assert len(mesh.faces) > 2048
+    rng = np.random.default_rng(2)
+    angle = rng.uniform(0, 2 * np.pi, 20)
+    points = np.c_[10 * np.cos(angle), 10 * np.sin(angle), np.zeros(20)]
+    points += rng.normal(scale=0.2, size=points.shape)
+    got = SurfaceDistance(mesh).distance(points)
+    np.testing.assert_allclose(got, _brute(mesh, points), atol=1e-9)
