@@ -30,7 +30,18 @@ from scipy.optimize import least_squares
 
 from ipmcfab.errors import DataError
 
-__all__ = ["StepFit", "FrequencyFit", "identify_step", "identify_frequency"]
+__all__ = [
+    "StepFit",
+    "FrequencyFit",
+    "identify_step",
+    "identify_frequency",
+    "MAX_RMS_LOG_RESIDUAL",
+]
+
+#: Largest rms log-magnitude misfit (about 35 %) accepted as a fit; measured responses with a
+#: few per cent of noise sit near 0.01-0.05 (assumption: anything worse is the wrong model or
+#: wrong units, and a number would mislead).
+MAX_RMS_LOG_RESIDUAL = 0.3
 
 FloatArray = NDArray[np.float64]
 
@@ -238,6 +249,13 @@ def identify_frequency(
     mass, damping = float(np.exp(fit.x[0])), float(np.exp(fit.x[1]))
     gain = float(np.exp(fit.x[2])) if per_volt else None
     mag_res = fit.fun[: f.size]
+    rms = float(np.sqrt(np.mean(mag_res**2)))
+    if rms > MAX_RMS_LOG_RESIDUAL:
+        raise DataError(
+            f"frequency data: the mass-spring-damper model does not fit (rms log-magnitude "
+            f"residual {rms:.2g}); check --stiffness-n-per-cm, the magnitude's units "
+            f"({'m/V' if per_volt else 'm/N'}) and --input"
+        )
     return FrequencyFit(
         mass_kg=mass,
         mass_se_kg=mass * float(se_log[0]),
@@ -249,6 +267,6 @@ def identify_frequency(
         gain_n_per_v=gain,
         gain_se_n_per_v=None if gain is None else gain * float(se_log[2]),
         used_phase=phase is not None,
-        rms_log_residual=float(np.sqrt(np.mean(mag_res**2))),
+        rms_log_residual=rms,
         n_points=int(f.size),
     )

@@ -41,5 +41,8 @@ def plot_trajectory(trajectory: Trajectory, path: str | Path, title: str = "") -
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=120)
     plt.close(fig)
-    atomic_write_bytes(path, buffer.getvalue())
+    try:
+        atomic_write_bytes(path, buffer.getvalue())
+    except OSError as exc:
+        raise SpecError(f"--plot {path}: cannot write it ({exc.strerror or exc})") from None
     return path

@@ -98,3 +98,9 @@ def test_frequency_fit_refuses_bad_input() -> None:
         identify_frequency(f, f, 100.0, input_kind="voltage")
     with pytest.raises(DataError, match="at least"):
         identify_frequency(f[:2], f[:2], 100.0)
+
+
+def test_frequency_fit_refuses_data_the_model_cannot_fit() -> None:
+    f = np.geomspace(1, 100, 20)
+    with pytest.raises(DataError, match="does not fit"):
+        identify_frequency(f, np.ones_like(f), 100.0)  # 1 m/N against k = 100 N/m

@@ -24,3 +24,11 @@ def test_only_png(tmp_path: Path) -> None:
     with pytest.raises(SpecError, match="PNG"):
         plot_trajectory(traj, tmp_path / "fig8.pdf")
     assert not any(tmp_path.iterdir())
+
+
+def test_unwritable_destination_is_a_one_line_error(tmp_path: Path) -> None:
+    traj = simulate(model_for_robot("LBBL"), [0, 0, 270, 90], duration_s=20.0)
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    with pytest.raises(SpecError, match="cannot write"):
+        plot_trajectory(traj, blocker / "fig8.png")
