@@ -80,10 +80,9 @@ class TravelPlanner:
 
     def _around_holes(self, line: LineString, island: int) -> NDArray[np.float64] | None:
         pts = [np.asarray(line.coords[0])]
-        for ring in self._holes[island]:
-            hole = Polygon(ring)
-            if not line.intersects(hole):
-                continue
+        crossed = [r for r in self._holes[island] if line.intersects(Polygon(r))]
+        crossed.sort(key=lambda r: _first_hit(line, r))  # in the order the line meets them
+        for ring in crossed:
             hit = line.intersection(ring)
             cuts = shapely.get_coordinates(hit)
             if len(cuts) < 2:
@@ -102,6 +101,14 @@ class TravelPlanner:
         if len(pts) == 2:
             return None
         return np.array(pts)
+
+
+def _first_hit(line: LineString, ring: shapely.LinearRing) -> float:
+    """Distance along ``line`` of its first crossing with ``ring`` (0 if none)."""
+    cuts = shapely.get_coordinates(line.intersection(ring))
+    if len(cuts) == 0:
+        return 0.0
+    return float(min(line.project(shapely.Point(c)) for c in cuts))
 
 
 def _arc(ring: shapely.LinearRing, start: float, length: float) -> list[NDArray[np.float64]]:
