@@ -15,6 +15,7 @@ distances are exact point-to-triangle distances (:mod:`ipmcfab.process.distance`
 
 from __future__ import annotations
 
+import hashlib
 import itertools
 from dataclasses import dataclass
 
@@ -137,18 +138,26 @@ def _shrink_balls(
 def _polish(
     surface: SurfaceDistance, centres: np.ndarray, depth: np.ndarray, rel_tol: float
 ) -> tuple[np.ndarray, np.ndarray, float]:
-    """Compass search on the distance field from each centre (k, 3); returns the best."""
-    step = 0.25 * depth.copy()
+    """Compass search on the distance field from each centre (k, 3); returns the best.
+
+    A centre stops once its step is below the target; only the others are measured.
+    """
+    centres, depth = centres.copy(), depth.copy()
+    step = 0.25 * depth
     unit = _DIRECTIONS / np.linalg.norm(_DIRECTIONS, axis=1)[:, None]
     target = rel_tol * float(depth.max())
-    while float(step.max()) > target:
-        trial = centres[:, None, :] + step[:, None, None] * unit[None, :, :]
-        d = surface.distance(trial.reshape(-1, 3)).reshape(len(centres), len(unit))
+    while True:
+        live = np.flatnonzero(step > target)
+        if len(live) == 0:
+            break
+        trial = centres[live, None, :] + step[live, None, None] * unit[None, :, :]
+        d = surface.distance(trial.reshape(-1, 3)).reshape(len(live), len(unit))
         best = np.argmax(d, axis=1)
-        gain = d[np.arange(len(centres)), best] > depth
-        centres = np.where(gain[:, None], trial[np.arange(len(centres)), best], centres)
-        depth = np.where(gain, d[np.arange(len(centres)), best], depth)
-        step = np.where(gain, step, 0.5 * step)
+        rows = np.arange(len(live))
+        gain = d[rows, best] > depth[live]
+        centres[live[gain]] = trial[rows[gain], best[gain]]
+        depth[live[gain]] = d[rows[gain], best[gain]]
+        step[live[~gain]] *= 0.5
     return centres, depth, target
 
 
@@ -172,6 +181,18 @@ def _distinct_best(centres: np.ndarray, radius: np.ndarray, keep: int) -> np.nda
     return order[chosen]
 
 
+#: Results by mesh content and search settings: a protocol, its JSON and its drawing of the
+#: same part ask for the same depth, which is deterministic for a given seed.
+_CACHE: dict[tuple[str, int, float, int, int], PenetrationDepth] = {}
+_CACHE_SIZE = 64
+
+
+def _mesh_key(mesh: trimesh.Trimesh) -> str:
+    digest = hashlib.sha1(np.ascontiguousarray(mesh.vertices, dtype=np.float64).tobytes())
+    digest.update(np.ascontiguousarray(mesh.faces, dtype=np.int64).tobytes())
+    return digest.hexdigest()
+
+
 def penetration_depth(
     mesh: trimesh.Trimesh,
     n_seeds: int = 150,
@@ -189,6 +210,9 @@ def penetration_depth(
     seed : seed of the random surface points (same seed, same answer).
     Returns a :class:`PenetrationDepth`. Raises MeshError for an open or empty mesh.
     """
+    key = (_mesh_key(mesh), n_seeds, rel_tol, keep, seed)
+    if key in _CACHE:
+        return _CACHE[key]
     normals = _check_solid(mesh)
     rng = np.random.default_rng(seed)
     report(progress, 0, 3, "seeding the surface")
@@ -214,10 +238,14 @@ def penetration_depth(
     i = int(np.argmax(best_d))
     near = surface.nearest(best_c[i : i + 1])
     report(progress, 3, 3, "done")
-    return PenetrationDepth(
+    result = PenetrationDepth(
         depth_mm=float(near.distance_mm[0]),
         deepest_point_mm=(float(best_c[i, 0]), float(best_c[i, 1]), float(best_c[i, 2])),
         nearest_surface_mm=tuple(float(x) for x in near.point_mm[0]),  # type: ignore[arg-type]
         tolerance_mm=tol,
         seeds=len(p),
     )
+    if len(_CACHE) >= _CACHE_SIZE:
+        _CACHE.pop(next(iter(_CACHE)))
+    _CACHE[key] = result
+    return result

@@ -89,13 +89,16 @@ class SurfaceDistance:
     def __init__(self, mesh: trimesh.Trimesh, target_samples: int = 20000) -> None:
         self._triangles = np.asarray(mesh.triangles, dtype=np.float64)
         area = float(mesh.area)
-        spacing = max(np.sqrt(area / max(target_samples, 1)), 1e-6)
+        # About four samples per triangle, at most target_samples: a coarse mesh needs few,
+        # and few samples keep a crowded k-nearest query (a sphere's centre) cheap.
+        wanted = min(target_samples, 4 * len(self._triangles) + 1000)
+        spacing = max(np.sqrt(area / wanted), 1e-6)
         points, face = covering_samples(self._triangles, spacing)
         self.cover_mm = 2.0 * spacing
         self._samples = points
         self._sample_face = face
         self._tree = cKDTree(points)
-        self._brute_faces = 2048
+        self._brute_faces = 256
 
     def nearest(self, points: np.ndarray) -> NearestSurface:
         """Return the nearest surface point of each query.
