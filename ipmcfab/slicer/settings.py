@@ -115,6 +115,11 @@ def check_compatible(settings: SliceSettings, material: Material, printer: Print
             f"printer {printer.name} max_bed_temp_c = {printer.max_bed_temp_c:g} C: "
             "choose a printer with a hotter bed"
         )
+    if p.retract_length_mm > 0 and p.retract_speed_mm_s <= 0:
+        raise SliceError(
+            f"material {material.name}: printing.retract_length_mm = {p.retract_length_mm:g} "
+            "needs printing.retract_speed_mm_s > 0"
+        )
     width = settings.width_mm(nozzle)
     if width < nozzle * 0.6 or width > nozzle * 3:
         raise SliceError(

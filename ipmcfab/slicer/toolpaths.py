@@ -72,7 +72,7 @@ def _island_groups(
             gap,
             settings.min_gap_fill_width_mm,
             2.0 * flow.width_mm,
-            sample_mm=flow.width_mm / 4,
+            sample_mm=flow.width_mm / 6,
         )
     # Outline beads get a little wider than their footprint-exact width: a bead's rounded
     # sides hold less melt than the section's square edge (see SliceSettings.edge_compensation).

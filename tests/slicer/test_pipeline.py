@@ -64,14 +64,19 @@ def test_deposit_covers_the_section_and_stays_inside(name: str, layer_mm: float)
 
 
 #: Walls thinner than two widths print as one bead whose rounded sides cannot fill the
-#: section's square edges: per mm of wall the bead model loses h (1 - pi/4) (1 - c) of width,
-#: c the edge compensation. At 0.2 mm layers that is more than 3 % of a 0.675 mm (tube) or
-#: 0.8 mm (gripper) wall, and widening the bead further would break the overflow bound.
+#: section's square edges: the bead model loses h (1 - pi/4) (1 - c) of the wall's width, c the
+#: edge compensation. At 0.2 mm layers that is 5 % of the 0.675 mm tube wall and 4 % of the
+#: 0.8 mm gripper wall; widening the bead more would break the overflow bound instead. These
+#: two cases are held to the model's bound, less 1.5 % for wall ends and junctions; all others
+#: to 3 %.
+MODEL_BOUND = {("tube-1.5w", 0.2): 1.5 * WIDTH, ("gripper", 0.2): 0.8}
+
+
 def _volume_floor(name: str, layer_mm: float) -> float:
-    walls = {"tube-1.5w": 1.5 * WIDTH, "gripper": 0.8, "linear-actuator": 0.8}
-    c = SliceSettings().edge_compensation
-    model_loss = layer_mm * ROUNDING * (1 - c) / walls[name] if name in walls else 0.0
-    return min(0.97, 1.0 - model_loss - 0.015)
+    wall = MODEL_BOUND.get((name, layer_mm))
+    if wall is None:
+        return 0.97
+    return 1.0 - layer_mm * ROUNDING * (1 - SliceSettings().edge_compensation) / wall - 0.015
 
 
 @pytest.mark.slow
