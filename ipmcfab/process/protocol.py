@@ -206,6 +206,7 @@ def plan_protocol(
         recipe.plating, 1.0, 1.0, 1.0, 1.0, 1000.0, cycles, acid, develop, pt_price_usd_per_g
     )
     hydrolysis_time(0.0, recipe.hydrolysis, temperature_c, model)
+    plan_filament(recipe.filament, filament_diameter_mm, material.printing.density_g_cm3, 1.0, "")
     ew = material.chemistry.equivalent_weight_g_per_eq
     density = material.printing.density_g_cm3
     pieces = parts_of(item)

@@ -70,6 +70,19 @@ def test_temperature_changes_the_time() -> None:
         (["linear-actuator", "--bath-ml", "-5"], "--bath-ml -5"),
         (["linear-actuator", "--cycles", "0"], "--cycles 0"),
         (["gripper", "--svg", "x.svg"], "linear actuators"),
+        (["gripper", "--model", "cubic"], "--model 'cubic'"),
+        (["gripper", "--acid", "hcl"], "--acid 'hcl'"),
+        (["gripper", "--material", "nope"], "unknown material 'nope'"),
+        (["nosuch"], "unknown shape 'nosuch'"),
+        (
+            ["gripper", "--recipe-set", "filament.extrusion_temp_c=310"],
+            "outside the paper's 220-300 window",
+        ),
+        (
+            ["gripper", "--recipe-set", "filament.extrusion_speed_mm_s=120"],
+            "draw speed (mm/s) 156.7",
+        ),
+        (["gripper", "--recipe-set", "hydrolysis.koh_wt_pct=20"], "must be 100"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, args: list[str], message: str) -> None:
