@@ -333,10 +333,30 @@ def _row(rows: list[SummaryRow], method: str, noise: str) -> SummaryRow | None:
     return next((r for r in rows if r.method == method and r.noise == noise), None)
 
 
+def _med(row: SummaryRow) -> str:
+    """Median evaluations to 95 %, ">budget" when censored, with the reach count."""
+    m = row.median_95
+    text = f">{row.budget}" if m > row.budget else f"{m:g}"
+    return f"{text} ({row.reached_95}/{row.n_runs} reached)"
+
+
+def _fewer(a: SummaryRow, b: SummaryRow, factor: float, strict: bool) -> bool:
+    """Whether ``a`` needs at most / fewer than ``factor`` times ``b``'s median evaluations.
+
+    A censored median of ``a`` (more than half its runs never reached 95 %) supports nothing:
+    its true value is only known to exceed the budget. A censored ``b`` is a lower bound,
+    which is conservative for the claim.
+    """
+    if a.median_95 > a.budget:
+        return False
+    limit = factor * b.median_95
+    return a.median_95 < limit if strict else a.median_95 <= limit
+
+
 def verdicts(results: HypothesisResults) -> list[Verdict]:
     """H1 (each BO variant vs PG, every noise level), H2a (known vs best-observed target) and
-    H2b (sim-trained vs uniform prior on the plant), judged on median evaluations to 95 %
-    (censored runs count as budget + 1, which favours the censored method)."""
+    H2b (sim-trained vs uniform prior on the plant), judged on median evaluations to 95 %.
+    A claim never rests on a censored median of the method claimed to be faster."""
     rows = summarize(results)
     out: list[Verdict] = []
     noises = [_snr_label(s) for s in results.design.snrs]
@@ -348,19 +368,11 @@ def verdicts(results: HypothesisResults) -> list[Verdict]:
                 ok = False
                 parts.append(f"{noise}: not run")
                 continue
-            holds = b.median_95 <= 0.5 * p.median_95
+            holds = _fewer(b, p, 0.5, strict=False)
             ok &= holds
-            parts.append(
-                f"{noise}: BO {b.median_95:g} vs PG {p.median_95:g} ({'yes' if holds else 'no'})"
-            )
-        out.append(
-            Verdict(
-                "H1",
-                f"{bo} needs at most half the evaluations of PG to reach 95 %",
-                ok,
-                "; ".join(parts),
-            )
-        )
+            parts.append(f"{noise}: BO {_med(b)} vs PG {_med(p)} ({'yes' if holds else 'no'})")
+        statement = f"{bo} needs at most half the evaluations of PG to reach 95 %"
+        out.append(Verdict("H1", statement, ok, "; ".join(parts)))
     parts, ok = [], True
     for noise in noises:
         k, b = _row(rows, BO_KNOWN, noise), _row(rows, BO_BEST, noise)
@@ -368,28 +380,14 @@ def verdicts(results: HypothesisResults) -> list[Verdict]:
             ok = False
             parts.append(f"{noise}: not run")
             continue
-        holds = k.median_95 < b.median_95
+        holds = _fewer(k, b, 1.0, strict=True)
         ok &= holds
-        parts.append(
-            f"{noise}: known {k.median_95:g} vs best {b.median_95:g} ({'yes' if holds else 'no'})"
-        )
-    out.append(
-        Verdict(
-            "H2a",
-            "the known-target PI needs fewer evaluations than T = best observed",
-            ok,
-            "; ".join(parts),
-        )
-    )
+        parts.append(f"{noise}: known {_med(k)} vs best {_med(b)} ({'yes' if holds else 'no'})")
+    statement = "the known-target PI needs fewer evaluations than T = best observed"
+    out.append(Verdict("H2a", statement, ok, "; ".join(parts)))
     s, u = _row(rows, BO_SIM_PRIOR, "plant"), _row(rows, BO_UNIFORM, "plant")
     if s is not None and u is not None:
-        out.append(
-            Verdict(
-                "H2b",
-                "the sim-trained GP prior needs fewer evaluations than a uniform prior (plant)",
-                s.median_95 < u.median_95,
-                f"95 %: sim prior {s.median_95:g} vs uniform {u.median_95:g}; "
-                f"90 %: {s.median_90:g} vs {u.median_90:g}",
-            )
-        )
+        statement = "the sim-trained GP prior needs fewer evaluations than a uniform prior (plant)"
+        detail = f"sim prior {_med(s)} vs uniform {_med(u)}"
+        out.append(Verdict("H2b", statement, _fewer(s, u, 1.0, strict=True), detail))
     return out

@@ -109,3 +109,14 @@ def test_interrupt_returns_the_finished_runs() -> None:
 
     results = run_hypotheses(load_robot("LBBL"), design, stop_after_two)
     assert results.interrupted and len(results.runs) == 2
+
+
+def test_a_censored_median_supports_no_claim() -> None:
+    # BO never reaches 95 % in 30: budget + 1 = 31 is below half of PG's 101, yet H1 must fail.
+    runs = [_run(PG, None, 100, s) for s in range(3)] + [
+        _run(BO_BEST, None, 30, s) for s in range(3)
+    ]
+    runs += [_run(BO_KNOWN, 5, 30, s) for s in range(3)]
+    h1 = [v for v in verdicts(_results(runs)) if v.name == "H1"]
+    assert [v.holds for v in h1] == [False, True]
+    assert ">30 (0/3 reached)" in h1[0].detail
