@@ -33,7 +33,7 @@ def list_names(folder: Path) -> list[str]:
     return sorted(p.stem for p in folder.glob("*.toml"))
 
 
-def _resolve(name_or_path: str | Path, folder: Path, what: str) -> Path:
+def _resolve(name_or_path: str | Path, folder: Path, what: str, plural: str) -> Path:
     candidate = Path(name_or_path)
     if candidate.suffix == ".toml" and candidate.is_file():
         return candidate
@@ -43,14 +43,17 @@ def _resolve(name_or_path: str | Path, folder: Path, what: str) -> Path:
     if candidate.is_file():
         return candidate
     known = ", ".join(list_names(folder)) or "none"
-    raise SpecError(f"unknown {what} {str(name_or_path)!r}: known {what}s are {known}")
+    raise SpecError(f"unknown {what} {str(name_or_path)!r}: known {plural} are {known}")
 
 
 def find_preset(name_or_path: str | Path) -> Path:
     """Resolve a shape/robot preset name (``linear-actuator``) or a path to a spec file."""
-    return _resolve(name_or_path, shapes_dir(), "shape")
+    return _resolve(name_or_path, shapes_dir(), "shape", "shapes")
 
 
 def find_recipe(kind: str, name_or_path: str | Path) -> Path:
     """Resolve a recipe by kind (``materials``, ``printers``, ``chemistry``) and name or path."""
-    return _resolve(name_or_path, recipes_dir() / kind, kind.rstrip("s"))
+    singular = {"materials": "material", "printers": "printer", "chemistry": "chemistry"}
+    what = singular.get(kind, kind)
+    plural = {"chemistry": "chemistry recipes"}.get(kind, kind)
+    return _resolve(name_or_path, recipes_dir() / kind, what, plural)
