@@ -291,11 +291,16 @@ def _gait_section(robot: RobotBuild, folder: Path) -> list[Block]:
         )
     n = len(g.actuators)
     comparison = ""
-    if g.paper_speed_cm_min is not None:
+    if g.paper_speed_cm_min is not None and g.paper_speed_cm_min > 0:
+        ratio = g.speed_cm_min / g.paper_speed_cm_min
+        more = (
+            f"; `ipmcfab optimize {robot.name} --evals {2 * g.evaluations}` searches longer"
+            if ratio < 0.97
+            else ""
+        )
         comparison = (
-            f" The paper's optimised gait gives {g.paper_speed_cm_min:.2f} cm/min on the same "
-            f"model; this bounded run reaches {g.speed_cm_min / g.paper_speed_cm_min:.0%} of it "
-            "(more evaluations: `ipmcfab optimize`)."
+            f" The paper's optimised gait (Table 2) gives {g.paper_speed_cm_min:.2f} cm/min on "
+            f"the same model; this run reaches {ratio:.0%} of that{more}."
         )
     return [
         Heading("Proposed gait"),
