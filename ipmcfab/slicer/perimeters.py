@@ -19,7 +19,7 @@ from shapely.geometry.base import BaseGeometry
 from ipmcfab.slicer.flow import Flow
 from ipmcfab.slicer.paths import ExtrusionPath
 
-__all__ = ["IslandPerimeters", "island_perimeters", "ring_paths"]
+__all__ = ["IslandPerimeters", "island_perimeters", "ring_paths", "opened"]
 
 _JOIN = {"join_style": "mitre", "mitre_limit": 5.0}
 
@@ -56,7 +56,8 @@ def ring_paths(region: BaseGeometry, width_mm: float, role: str) -> list[Extrusi
     return paths
 
 
-def _opened(region: BaseGeometry, radius: float) -> BaseGeometry:
+def opened(region: BaseGeometry, radius: float) -> BaseGeometry:
+    """``region`` without the parts narrower than ``2 * radius`` (a morphological opening)."""
     # Mitred both ways, so convex corners come back sharp: only what is narrower than
     # 2 * radius is lost, not the corners.
     opened = shapely.buffer(shapely.buffer(region, -radius, **_JOIN), radius, **_JOIN)
@@ -73,7 +74,7 @@ def island_perimeters(island: Polygon, flow: Flow, count: int) -> IslandPerimete
         return IslandPerimeters((), shapely.Polygon(), island, False)
     loops: list[tuple[ExtrusionPath, ...]] = []
     raw = shapely.buffer(island, -w / 2, **_JOIN)
-    current = _opened(raw, s / 2)
+    current = opened(raw, s / 2)
     # Loss to the opening (area a loop cannot reach) tells whether gap fill has work to do.
     lost = raw.area - current.area
     inner: BaseGeometry = shapely.Polygon()
@@ -85,7 +86,7 @@ def island_perimeters(island: Polygon, flow: Flow, count: int) -> IslandPerimete
         inner = current
         if depth + 1 < count:
             raw = shapely.buffer(current, -s, **_JOIN)
-            current = _opened(raw, s / 2)
+            current = opened(raw, s / 2)
             lost += raw.area - current.area
     infill_area = shapely.buffer(inner, -s / 2, **_JOIN) if not inner.is_empty else inner
     thin = inner.is_empty or lost > 1e-3

@@ -54,7 +54,7 @@ class SliceSettings(Spec):
         description="Share of the rounded-side loss h(1 - pi/4) added to outline beads' width.",
     )
     min_gap_fill_width_mm: float = Field(
-        default=0.1, gt=0, le=2, description="Narrowest gap that still gets a bead (mm)."
+        default=0.05, gt=0, le=2, description="Narrowest gap that still gets a bead (mm)."
     )
     seam: Literal["rear", "nearest"] = Field(
         default="rear", description="Loop start: rearmost vertex (aligned) or nearest."

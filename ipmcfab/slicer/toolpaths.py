@@ -13,7 +13,7 @@ from ipmcfab.slicer.gapfill import gap_fill_paths, uncovered
 from ipmcfab.slicer.infill import infill_paths, layer_angle_deg
 from ipmcfab.slicer.ordering import order_group, order_islands
 from ipmcfab.slicer.paths import ExtrusionPath, LayerPaths
-from ipmcfab.slicer.perimeters import island_perimeters
+from ipmcfab.slicer.perimeters import island_perimeters, opened
 from ipmcfab.slicer.regions import LayerRegions
 from ipmcfab.slicer.settings import SliceSettings
 from ipmcfab.slicer.travel import TravelPlanner
@@ -42,10 +42,17 @@ def _footprint(paths: list[ExtrusionPath], spacing_mm: float) -> shapely.Geometr
     return shapely.union_all(shapely.buffer(lines, spacing_mm / 2, cap_style="flat"))
 
 
-def _widened(path: ExtrusionPath, extra_mm: float) -> ExtrusionPath:
+#: Largest widening of a thin-wall bead, as a fraction of its width. assumption: keeps the
+#: footprint of a wall printed as one bead within 1.5 % of the wall, under the 2 % overflow
+#: bound with room for its ends, at any layer height.
+MAX_WIDENING = 0.015
+
+
+def _widened(path: ExtrusionPath, extra_mm: float, cap: bool = False) -> ExtrusionPath:
     if extra_mm <= 0:
         return path
-    return ExtrusionPath(path.points, path.widths + extra_mm, path.role, path.closed)
+    extra = np.minimum(extra_mm, MAX_WIDENING * path.widths) if cap else extra_mm
+    return ExtrusionPath(path.points, path.widths + extra, path.role, path.closed)
 
 
 def _island_groups(
@@ -53,8 +60,16 @@ def _island_groups(
 ) -> list[list[ExtrusionPath]]:
     per = island_perimeters(island, flow, settings.perimeters)
     angle = layer_angle_deg(settings.infill_angle_deg, regions.index)
+    # Lines cannot tile a stretch narrower than one spacing (their ends leave most of it
+    # bare): such stretches go to gap fill instead.
+    fill_area = per.infill_area
+    thin = per.thin
+    if not fill_area.is_empty:
+        wide = opened(fill_area, flow.spacing_mm / 2)
+        thin = thin or fill_area.area - wide.area > 1e-3
+        fill_area = wide
     fill = infill_paths(
-        per.infill_area,
+        fill_area,
         regions.solid,
         flow.spacing_mm,
         flow.width_mm,
@@ -63,14 +78,16 @@ def _island_groups(
         angle,
     )
     gaps: list[ExtrusionPath] = []
-    if per.thin:
+    if thin:
         loops = [p for depth in per.loops for p in depth]
         # The infill area counts as covered: its lines tile it at the spacing by construction.
-        covered = shapely.union(_footprint(loops, flow.spacing_mm), per.infill_area)
-        gap = uncovered(island, covered, settings.min_gap_fill_width_mm)
+        covered = shapely.union(_footprint(loops, flow.spacing_mm), fill_area)
+        # A bead must be wider than its rounded sides, h (1 - pi/4), to hold any melt.
+        min_width = max(settings.min_gap_fill_width_mm, 1.5 * flow.height_mm * ROUNDING)
+        gap = uncovered(island, covered, min_width)
         gaps = gap_fill_paths(
             gap,
-            settings.min_gap_fill_width_mm,
+            min_width,
             2.0 * flow.width_mm,
             sample_mm=flow.width_mm / 6,
         )
@@ -81,7 +98,7 @@ def _island_groups(
         [_widened(p, extra) if p.role == "external_perimeter" else p for p in depth]
         for depth in reversed(per.loops)
     ]
-    groups.append([_widened(p, extra) for p in gaps])
+    groups.append([_widened(p, extra, cap=True) for p in gaps])
     groups.append(fill)
     return groups
 
