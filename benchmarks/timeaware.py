@@ -27,7 +27,9 @@ from ipmcfab.learning.campaign_optimizers import make_optimizer
 from ipmcfab.measure.trials import CampaignConfig
 
 
-def run_one(seed: int, time_aware: bool, n_trials: int, epsilon: float | None) -> dict[str, object]:
+def run_one(
+    seed: int, time_aware: bool, n_trials: int, epsilon: float | None, degradation: bool = True
+) -> dict[str, object]:
     robot = resolve_robot("LBBL")
     config = CampaignConfig(
         robot=robot,
@@ -37,7 +39,7 @@ def run_one(seed: int, time_aware: bool, n_trials: int, epsilon: float | None) -
         seed=seed,
         reference_every=0,
     )
-    plant = RobotPlant(model_for_robot(robot), PlantOptions(), seed=seed)
+    plant = RobotPlant(model_for_robot(robot), PlantOptions(degradation=degradation), seed=seed)
     X: list[np.ndarray] = []
     measured: list[float] = []
     true: list[float] = []
@@ -63,11 +65,18 @@ def main() -> None:
     parser.add_argument("--last", type=int, default=10)
     parser.add_argument("--epsilon", type=float, default=None, help="fixed eps (default learned)")
     parser.add_argument("--json", default=None, help="also write the raw results here")
+    parser.add_argument(
+        "--no-degradation", action="store_true", help="control: the same plant, not degrading"
+    )
     args = parser.parse_args()
     results: dict[str, list[dict[str, object]]] = {"stationary": [], "time-aware": []}
     for seed in range(args.seeds):
         for name in results:
-            results[name].append(run_one(seed, name == "time-aware", args.trials, args.epsilon))
+            results[name].append(
+                run_one(
+                    seed, name == "time-aware", args.trials, args.epsilon, not args.no_degradation
+                )
+            )
         row = "  ".join(
             f"{name} {np.mean(results[name][-1]['measured'][-args.last :]):+.3f}"
             for name in results
