@@ -80,7 +80,8 @@ def wet_rows(protocol: Protocol, start_min: float) -> list[TimelineRow]:
             groups.append((key, [i]))
     for (stage, label), indices in groups:
         steps = [protocol.steps[i] for i in indices]
-        numbers = f"step {steps[0].number}" + (f"-{steps[-1].number}" if len(steps) > 1 else "")
+        first, last = steps[0].number, steps[-1].number
+        numbers = f"steps {first}-{last}" if last > first else f"step {first}"
         temps = sorted({s.temperature_c for s in steps if s.temperature_c is not None})
         warm = f" at {', '.join(f'{t:g}' for t in temps)} C" if temps else ""
         rows.append(
