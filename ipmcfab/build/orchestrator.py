@@ -9,7 +9,7 @@ files: every stage is deterministic (the optimiser is seeded) and no file carrie
 from __future__ import annotations
 
 import json
-from dataclasses import replace
+from dataclasses import dataclass
 from pathlib import Path
 
 from ipmcfab import __version__
@@ -33,14 +33,14 @@ from ipmcfab.build.robot import (
 )
 from ipmcfab.build.timeline import build_timeline
 from ipmcfab.errors import SpecError
-from ipmcfab.geometry import MESH_SUFFIXES, Assembly, load_input
+from ipmcfab.geometry import MESH_SUFFIXES, Assembly, Part, load_input
 from ipmcfab.io import atomic_directory
 from ipmcfab.progress import ProgressCallback, report
 from ipmcfab.resources import find_preset
 from ipmcfab.slicer import SliceSettings
-from ipmcfab.specs.chemistry import load_chemistry_recipe
-from ipmcfab.specs.materials import load_material
-from ipmcfab.specs.printer import load_printer
+from ipmcfab.specs.chemistry import ChemistryRecipe, load_chemistry_recipe
+from ipmcfab.specs.materials import Material, load_material
+from ipmcfab.specs.printer import Printer, load_printer
 
 __all__ = [
     "DEFAULT_INPUT",
@@ -58,6 +58,16 @@ DEFAULT_INPUT = "crawler-lbbl"
 MATERIAL, PRINTER, RECIPE = "xr-resin", "ipmc-printer", "carrico2019"
 #: ``build.json``'s ``generator``: marks a folder this command may replace.
 MARKER = "ipmcfab build"
+
+
+@dataclass(frozen=True)
+class _Stock:
+    """What every part is made of and on: material, printer, chemistry, slicer settings."""
+
+    material: Material
+    printer: Printer
+    recipe: ChemistryRecipe
+    settings: SliceSettings
 
 
 def _check_destination(out: Path) -> None:
@@ -105,6 +115,86 @@ def _stage(progress: ProgressCallback | None, label: str) -> ProgressCallback:
     return forward
 
 
+def _part_build(
+    part: Part,
+    roles: tuple[str, ...],
+    files: dict[str, str],
+    stock: _Stock,
+    tmp: Path,
+    progress: ProgressCallback | None,
+) -> PartBuild:
+    """Slice one distinct part and plan its own protocol; ``files`` are its geometry files."""
+    sliced, info = slice_stage(
+        part,
+        stock.material,
+        stock.printer,
+        stock.settings,
+        tmp,
+        _stage(progress, f"slice {part.name}"),
+    )
+    wet, protocol = protocol_stage(
+        part,
+        stock.material,
+        stock.recipe,
+        stock.printer,
+        info.filament_mm3,
+        tmp,
+        f"parts/{part.name}",
+        _stage(progress, f"protocol {part.name}"),
+    )
+    return PartBuild(
+        name=part.name,
+        kind=part.kind,
+        copies=len(roles),
+        roles=roles,
+        files={**files, **sliced, **wet},
+        gcode_info=info,
+        protocol=protocol,
+        volume_mm3=part.volume_mm3,
+        plated_area_mm2=part.plated_area_mm2,
+    )
+
+
+def _robot_build(
+    robot: Assembly,
+    spec_path: Path,
+    parts: list[PartBuild],
+    assembly_files: dict[str, str],
+    stock: _Stock,
+    tmp: Path,
+    seed: int,
+    evaluations: int,
+    progress: ProgressCallback | None,
+) -> RobotBuild:
+    """The robot's batch protocol, actuator table and gait."""
+    all_mm3 = sum(p.gcode_info.filament_mm3 * p.copies for p in parts)
+    wet, batch = protocol_stage(
+        robot,
+        stock.material,
+        stock.recipe,
+        stock.printer,
+        all_mm3,
+        tmp,
+        ROBOT_FOLDER,
+        _stage(progress, "protocol robot"),
+    )
+    report(progress, 0, 1, "parameters")
+    rows, table_files = parameter_stage(robot, spec_path, tmp)
+    report(progress, 1, 1, "parameters")
+    gait = gait_stage(
+        robot, spec_path, tmp, seed, evaluations, _stage(progress, "gait (Bayesian optimisation)")
+    )
+    return RobotBuild(
+        name=robot.name,
+        chain=robot.spec.chain,
+        modules=tuple(letter for letter, _, _ in robot.modules),
+        rows=rows,
+        protocol=batch,
+        gait=gait,
+        files={**assembly_files, **table_files, **wet},
+    )
+
+
 def build(
     input: str | Path | None = None,
     out_dir: str | Path = "build",
@@ -125,85 +215,31 @@ def build(
     out = Path(out_dir)
     _check_destination(out)
     loaded = load_input(text if spec_path is None else spec_path)
-    material, printer = load_material(MATERIAL), load_printer(PRINTER)
-    recipe, settings = load_chemistry_recipe(RECIPE), SliceSettings()
-    is_robot = isinstance(loaded, Assembly)
+    stock = _Stock(
+        load_material(MATERIAL),
+        load_printer(PRINTER),
+        load_chemistry_recipe(RECIPE),
+        SliceSettings(),
+    )
     pieces = distinct_parts(loaded)
-    labels = stage_names([p.name for p, _ in pieces], is_robot)
+    labels = stage_names([p.name for p, _ in pieces], isinstance(loaded, Assembly))
     with atomic_directory(out) as tmp:
         report(progress, 0, 1, labels[0])
         geometry = [geometry_stage(part, tmp) for part, _ in pieces]
-        if isinstance(loaded, Assembly):
-            assembly_files = assembly_stage(loaded, tmp)
+        assembly_files = assembly_stage(loaded, tmp) if isinstance(loaded, Assembly) else {}
         report(progress, 1, 1, labels[0])
-        parts: list[PartBuild] = []
-        for (part, roles), files in zip(pieces, geometry, strict=True):
-            sliced, info = slice_stage(
-                part, material, printer, settings, tmp, _stage(progress, f"slice {part.name}")
-            )
-            wet, protocol = protocol_stage(
-                part,
-                material,
-                recipe,
-                printer,
-                info.filament_mm3,
-                tmp,
-                f"parts/{part.name}",
-                _stage(progress, f"protocol {part.name}"),
-            )
-            parts.append(
-                PartBuild(
-                    name=part.name,
-                    kind=part.kind,
-                    copies=len(roles),
-                    roles=roles,
-                    files={**files, **sliced, **wet},
-                    gcode_info=info,
-                    protocol=protocol,
-                    volume_mm3=part.volume_mm3,
-                    plated_area_mm2=part.plated_area_mm2,
-                )
-            )
+        parts = [
+            _part_build(part, roles, files, stock, tmp, progress)
+            for (part, roles), files in zip(pieces, geometry, strict=True)
+        ]
         robot = None
         if isinstance(loaded, Assembly) and spec_path is not None:
-            all_mm3 = sum(p.gcode_info.filament_mm3 * p.copies for p in parts)
-            wet, batch = protocol_stage(
-                loaded,
-                material,
-                recipe,
-                printer,
-                all_mm3,
-                tmp,
-                ROBOT_FOLDER,
-                _stage(progress, "protocol robot"),
-            )
-            report(progress, 0, 1, "parameters")
-            rows, table_files = parameter_stage(loaded, spec_path, tmp)
-            report(progress, 1, 1, "parameters")
-            gait = gait_stage(
-                loaded,
-                spec_path,
-                tmp,
-                seed,
-                evaluations,
-                _stage(progress, "gait (Bayesian optimisation)"),
-            )
-            robot = RobotBuild(
-                name=loaded.name,
-                chain=loaded.spec.chain,
-                modules=tuple(letter for letter, _, _ in loaded.modules),
-                rows=rows,
-                protocol=batch,
-                gait=gait,
-                files={**assembly_files, **table_files, **wet},
+            robot = _robot_build(
+                loaded, spec_path, parts, assembly_files, stock, tmp, seed, evaluations, progress
             )
         report(progress, 0, 1, "report")
         timeline = build_timeline(parts, robot.protocol if robot else parts[0].protocol)
-        written = sorted(str(p.relative_to(tmp)) for p in tmp.rglob("*") if p.is_file()) + [
-            "build.json",
-            "index.html",
-            "report.md",
-        ]
+        written = [str(p.relative_to(tmp)) for p in tmp.rglob("*") if p.is_file()]
         result = BuildResult(
             input=text,
             kind="robot" if robot else "part",
@@ -213,12 +249,11 @@ def build(
             parts=tuple(parts),
             robot=robot,
             timeline=timeline,
-            files=tuple(sorted(written)),
+            files=tuple(sorted([*written, "build.json", "index.html", "report.md"])),
         )
         blocks = report_blocks(result, tmp)
-        title = f"ipmcfab build: {result.name}"
         write_file(tmp, "report.md", to_markdown(blocks))
-        write_file(tmp, "index.html", to_html(blocks, title))
+        write_file(tmp, "index.html", to_html(blocks, f"ipmcfab build: {result.name}"))
         write_file(tmp, "build.json", json_text(summary_document(result, MARKER, __version__)))
         report(progress, 1, 1, "report")
-    return replace(result, out_dir=out)
+    return result
