@@ -177,7 +177,7 @@ def analyze_gcode(
     if len(moves.de) == 0:
         raise SliceError("no G0/G1 moves in the G-code: is it a G-code file?")
     dia = filament_diameter_mm or facts.get("filament_diameter_mm", 1.75)
-    density = density_g_cm3 or facts.get("density_g_cm3")
+    density = density_g_cm3 or facts.get("density_g_cm3") or None  # PrusaSlicer writes 0 if unset
     area = filament_area_mm2(dia)
     xy = moves.xy_length_mm
     dz = np.abs(moves.z1 - moves.z0)

@@ -66,6 +66,7 @@ class _Emitter:
         self.max_flow = 0.0
         self.volume = 0.0
         self.retracted = False
+        self.z_max = printer.build_z_mm
 
     def paths(
         self,
@@ -112,7 +113,7 @@ class _Emitter:
             self.w.retract(self.p.retract_length_mm, self.p.retract_speed_mm_s)
             self.retracted = True
         if hop and hop_mm > 0:
-            self.w.move_z(z + hop_mm, Z_SPEED_MM_S)
+            self.w.move_z(min(z + hop_mm, self.z_max), Z_SPEED_MM_S)  # stay in the build volume
         for x, y in route[1:]:
             self.w.travel(float(x), float(y), self.p.travel_speed_mm_s)
         if hop and hop_mm > 0:
