@@ -25,7 +25,16 @@ MAX_LAYER_FRACTION = 0.8
 
 
 class SliceSettings(Spec):
-    """How to slice (all lengths mm, angles degrees)."""
+    """How to slice (all lengths mm, angles degrees).
+
+    Defaults, each an assumption: 1.125 x nozzle width (PrusaSlicer's default ratio); two
+    loops; solid infill (an ionomer membrane must have no voids); ``infill_overlap`` 0.1 x
+    width (PrusaSlicer uses 0.25; at 100 % infill that much excess melt per line end puts a
+    small part 3-5 % over its volume); ``edge_compensation`` 0.25 (recovers a quarter of the
+    rounded-side loss while the footprint stays within 2 % of the section, measured on the
+    presets); ``min_gap_fill_width_mm`` 0.05 (a narrower bead holds almost no melt); a 0.4 mm
+    hop (one nozzle diameter); a 40 mm prime line.
+    """
 
     layer_height_mm: float = Field(default=0.1, gt=0, le=2, description="Layer height (mm).")
     first_layer_height_mm: float | None = Field(
