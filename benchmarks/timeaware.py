@@ -88,7 +88,8 @@ def main() -> None:
 
     print()
     print(
-        f"Degrading plant (default PlantOptions), {args.trials} trials, {args.seeds} seeds, "
+        f"{'Non-degrading (control)' if args.no_degradation else 'Degrading'} plant (default "
+        f"PlantOptions otherwise), {args.trials} trials, {args.seeds} seeds, "
         f"eps {'learned' if args.epsilon is None else args.epsilon}"
     )
     print(
