@@ -25,8 +25,11 @@ def test_a_mesh_builds_and_replaces_an_earlier_build(tmp_path: Path) -> None:
     out.mkdir()
     (out / "build.json").write_text(json.dumps({"generator": "ipmcfab build"}))
     (out / "stale.txt").write_text("from an earlier build")
-    code, stdout, stderr = _run(str(mesh), "-o", str(out), "--quiet")
+    code, stdout, stderr = _run(str(mesh), "-o", str(out))
     assert code == 0, stderr
+    for stage in ("geometry", "slice leg", "protocol leg", "report"):  # one bar per stage
+        assert stage in stderr
+    assert "gait" not in stderr
     lines = stdout.splitlines()
     assert lines[0].startswith(f"built leg (part) into {out}/ in ") and "11 files" in lines[0]
     assert lines[1].startswith("  print      1 piece, ")
