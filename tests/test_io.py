@@ -25,3 +25,17 @@ def test_failed_directory_build_leaves_previous_output(tmp_path: Path) -> None:
         raise RuntimeError("boom")
     assert (final / "x").read_text() == "first"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+
+
+def test_written_files_get_ordinary_permissions(tmp_path: Path) -> None:
+    import os
+
+    mask = os.umask(0o022)
+    try:
+        path = atomic_write_text(tmp_path / "b.txt", "x")
+        with atomic_directory(tmp_path / "d") as tmp:
+            (tmp / "y").write_text("y")
+    finally:
+        os.umask(mask)
+    assert path.stat().st_mode & 0o777 == 0o644
+    assert (tmp_path / "d").stat().st_mode & 0o777 == 0o755
