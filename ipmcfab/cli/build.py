@@ -97,7 +97,7 @@ def summary_lines(result: BuildResult, seconds: float) -> list[str]:
 def build_command(
     source: str = typer.Argument(
         DEFAULT_INPUT,
-        metavar="[INPUT]",
+        metavar="INPUT",
         help="Robot or shape preset, spec file (.toml) or mesh; default the paper's LBBL robot.",
         show_default=False,
     ),
