@@ -135,3 +135,5 @@ def hypotheses(
         f"wrote {out}/hypotheses.md, hypotheses.json, fig6_convergence.png"
         f"{', fig9_plant.png' if plant else ''} in {results.seconds:.0f} s{state}"
     )
+    if results.interrupted:
+        raise typer.Exit(130)  # the shell's status for Ctrl-C; the partial report is written
