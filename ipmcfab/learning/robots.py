@@ -35,16 +35,13 @@ DURATION_S = 60.0
 
 
 def _dyn(name: str) -> Any:
-    """A dynamics entry point, from the package or (while it is being written) its modules."""
+    """A public entry point of ``ipmcfab.dynamics``."""
     found = getattr(dynamics, name, None)
-    if found is not None:
-        return found
-    from ipmcfab.dynamics import chain, simulate
-
-    for module in (simulate, chain):
-        if hasattr(module, name):
-            return getattr(module, name)
-    raise SpecError(f"ipmcfab.dynamics has no {name}: this installation's dynamics is incomplete")
+    if found is None:
+        raise SpecError(
+            f"ipmcfab.dynamics has no {name}: this installation's dynamics is incomplete"
+        )
+    return found
 
 
 @dataclass(frozen=True)
