@@ -14,13 +14,21 @@ from ipmcfab.learning.acquisition import (
     UpperConfidenceBound,
 )
 from ipmcfab.learning.bayesopt import BayesianOptimizer, default_kernel
+from ipmcfab.learning.campaign import (
+    replay_optimizer,
+    resolve_robot,
+    suggest_trial,
+    write_trial_waveforms,
+)
 from ipmcfab.learning.gp import GaussianProcess
 from ipmcfab.learning.kernels import Kernel, Product, SquaredExponential
 from ipmcfab.learning.policy_gradient import PolicyGradient
 from ipmcfab.learning.random_search import RandomSearch
 from ipmcfab.learning.residual import residual_optimizer
 from ipmcfab.learning.space import SearchSpace, circular_distance_deg
+from ipmcfab.learning.timeaware import ForgettingKernel, time_aware_kernel
 from ipmcfab.learning.transfer import SimulationPrior, fit_simulation_prior, transfer_optimizer
+from ipmcfab.learning.waveforms import Waveforms, drive_waveforms, waveforms_csv
 
 __all__ = [
     "BayesianOptimizer",
@@ -45,4 +53,13 @@ __all__ = [
     "transfer_optimizer",
     "SearchSpace",
     "circular_distance_deg",
+    "suggest_trial",
+    "replay_optimizer",
+    "write_trial_waveforms",
+    "resolve_robot",
+    "ForgettingKernel",
+    "time_aware_kernel",
+    "Waveforms",
+    "drive_waveforms",
+    "waveforms_csv",
 ]
