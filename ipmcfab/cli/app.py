@@ -1,7 +1,8 @@
 """The typer application, user-error handling, and the terminal side of progress.
 
 Commands live in one module per family (``cli/shape.py``, ``cli/slice.py``, ...) and attach
-themselves to :data:`app`. Every user error -- an :class:`~ipmcfab.errors.IpmcfabError` or a
+themselves to :data:`app`. They import their library inside the command body, so a quick
+command (``campaign record``, ``shape``) does not pay for every stage's imports. Every user error -- an :class:`~ipmcfab.errors.IpmcfabError` or a
 pydantic ``ValidationError`` -- becomes one line on stderr and exit status 2.
 """
 

@@ -8,13 +8,6 @@ from pathlib import Path
 import typer
 
 from ipmcfab.cli.app import app, print_json
-from ipmcfab.dynamics.chain import actuator_names
-from ipmcfab.dynamics.csvdata import read_columns
-from ipmcfab.dynamics.identification import identify_frequency, identify_step
-from ipmcfab.dynamics.plot import plot_trajectory
-from ipmcfab.dynamics.robot import load_robot
-from ipmcfab.dynamics.simulate import simulate as run_simulation
-from ipmcfab.dynamics.simulate import simulate_speeds
 from ipmcfab.errors import SpecError
 
 __all__ = ["simulate", "identify_app", "identify_step_command", "identify_frequency_command"]
@@ -51,6 +44,12 @@ def simulate(
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
     """Simulate a gait from rest and print the crawling speed (cm/min)."""
+    from ipmcfab.dynamics.chain import actuator_names
+    from ipmcfab.dynamics.plot import plot_trajectory
+    from ipmcfab.dynamics.robot import load_robot
+    from ipmcfab.dynamics.simulate import simulate as run_simulation
+    from ipmcfab.dynamics.simulate import simulate_speeds
+
     if method not in ("fast", "reference"):
         raise SpecError(f"--method must be 'fast' or 'reference', got {method!r}")
     loaded = load_robot(robot)
@@ -129,6 +128,9 @@ def identify_step_command(
     DATA.csv holds the voltage across the series resistor R_e after a step of --step-v volts,
     t = 0 at the step (earlier samples are ignored).
     """
+    from ipmcfab.dynamics.csvdata import read_columns
+    from ipmcfab.dynamics.identification import identify_step
+
     columns = read_columns(data, [time_column, voltage_column])
     fit = identify_step(columns[time_column], columns[voltage_column], re_ohm, step_v)
     if as_json:
@@ -178,6 +180,9 @@ def identify_frequency_command(
     DATA.csv holds the magnitude of displacement per force (m/N) or per voltage (m/V) and,
     optionally, the phase (deg) at each frequency (Hz).
     """
+    from ipmcfab.dynamics.csvdata import read_columns
+    from ipmcfab.dynamics.identification import identify_frequency
+
     if input_kind not in ("force", "voltage"):
         raise SpecError(f"--input must be 'force' or 'voltage', got {input_kind!r}")
     if input_kind == "voltage" and rc_s is None:

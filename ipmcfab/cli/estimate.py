@@ -5,10 +5,12 @@ from __future__ import annotations
 import typer
 
 from ipmcfab.cli.app import app, print_json
-from ipmcfab.estimate.report import DEFAULT_LEG, estimate_input
-from ipmcfab.estimate.table import format_parameter_table
 
 __all__ = ["estimate"]
+
+#: The leg a lone actuator carries; ``ipmcfab.estimate.report.DEFAULT_LEG`` (kept here so the
+#: command's help does not import the estimate package at start-up; a test checks they agree).
+DEFAULT_LEG = "gripper"
 
 
 @app.command()
@@ -35,6 +37,9 @@ def estimate(
 
     For a robot, the measured Table 1 rows of the actuators it uses follow its estimates.
     """
+    from ipmcfab.estimate.report import estimate_input
+    from ipmcfab.estimate.table import format_parameter_table
+
     report = estimate_input(source, tuple(set_), material, None if leg.lower() == "none" else leg)
     if as_json:
         print_json(report.as_dict())

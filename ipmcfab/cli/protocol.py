@@ -8,7 +8,6 @@ import typer
 
 from ipmcfab.cli.app import app, fail, print_json, progress_bar
 from ipmcfab.io import atomic_write_text
-from ipmcfab.process.job import drawings, protocol_job
 
 __all__ = ["protocol"]
 
@@ -39,6 +38,8 @@ def protocol(
     ),
 ) -> None:
     """Plan hydrolysis, plating and segmentation with times, amounts, checks and safety."""
+    from ipmcfab.process.job import drawings, protocol_job
+
     if out is not None and Path(out).is_dir():
         fail(f"-o {out}: is a folder; give a file name such as protocol.md")
     with progress_bar("protocol", enabled=not as_json) as progress:

@@ -7,7 +7,6 @@ from typing import Any
 import typer
 
 from ipmcfab.cli.app import app, fail, print_json
-from ipmcfab.geometry.report import list_presets, shape_job
 
 __all__ = ["shape"]
 
@@ -59,6 +58,8 @@ def shape(
     list_: bool = typer.Option(False, "--list", help="List the presets in shapes/ and exit."),
 ) -> None:
     """Generate a part (STL, region-coloured PLY, regions JSON) or a robot (plus a 3MF)."""
+    from ipmcfab.geometry.report import list_presets, shape_job
+
     if list_:
         presets = list_presets()
         if as_json:

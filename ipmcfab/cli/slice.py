@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
 
 from ipmcfab.cli.app import app, print_json, progress_bar
 from ipmcfab.errors import SliceError
 from ipmcfab.io import atomic_directory, atomic_write_bytes, atomic_write_text
-from ipmcfab.slicer import GcodeInfo, analyze_gcode, preview_png, slice_input
+
+if TYPE_CHECKING:
+    from ipmcfab.slicer import GcodeInfo
 
 __all__ = ["slice_command", "gcode_info"]
 
@@ -50,6 +53,8 @@ def slice_command(
     quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
 ) -> None:
     """Slice a part (or each distinct part of a robot) into G-code for the printer."""
+    from ipmcfab.slicer import analyze_gcode, preview_png, slice_input
+
     with progress_bar("slicing", enabled=not quiet) as progress:
         job = slice_input(source, material, printer, layer_height_mm, tuple(set_), progress)
     stem = Path(str(source)).stem
@@ -86,6 +91,8 @@ def gcode_info(
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
     """Layers, filament, time, bounding box, temperatures, flow and retractions of a G-code file."""
+    from ipmcfab.slicer import analyze_gcode
+
     if not path.is_file():
         raise SliceError(f"{path}: no such file")
     try:

@@ -119,3 +119,10 @@ def test_non_positive_material_constant_is_a_one_line_error(tmp_path: Path) -> N
     r = run("linear-actuator", "--material", str(bad))
     assert r.exit_code == 2
     assert "youngs_modulus_mpa" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_cli_default_leg_is_the_library_default() -> None:
+    from ipmcfab.cli.estimate import DEFAULT_LEG as cli_default
+    from ipmcfab.estimate.report import DEFAULT_LEG as library_default
+
+    assert cli_default == library_default
