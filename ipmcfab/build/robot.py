@@ -110,17 +110,14 @@ def paired_rows(
 
 @contextlib.contextmanager
 def one_blas_thread() -> Iterator[None]:
-    """Limit BLAS to one thread while the optimiser runs (when threadpoolctl is installed).
+    """Limit BLAS to one thread while the optimiser runs.
 
     The GP's matrices are tiny (tens of rows): two BLAS threads on a busy two-core machine
     made the optimisation 4x more CPU and up to 40x more wall-clock (measured: 93 s against
     2 s for 24 evaluations at load 12), and never help.
     """
-    try:
-        from threadpoolctl import threadpool_limits  # type: ignore[import-untyped]
-    except ImportError:
-        yield
-        return
+    from threadpoolctl import threadpool_limits  # type: ignore[import-untyped]
+
     with threadpool_limits(limits=1, user_api="blas"):
         yield
 

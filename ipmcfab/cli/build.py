@@ -6,18 +6,24 @@ import contextlib
 import time
 from collections.abc import Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TaskID, TextColumn, TimeElapsedColumn
 
-from ipmcfab.build import DEFAULT_EVALUATIONS, DEFAULT_INPUT, BuildResult, build
-from ipmcfab.build.summary import hours_text
 from ipmcfab.cli.app import app
 from ipmcfab.errors import OptimizerError
 from ipmcfab.progress import ProgressCallback
 
-__all__ = ["build_command", "summary_lines"]
+if TYPE_CHECKING:
+    from ipmcfab.build import BuildResult
+
+__all__ = ["build_command", "summary_lines", "DEFAULT_EVALUATIONS"]
+
+#: ``ipmcfab.build.DEFAULT_EVALUATIONS``, repeated so that ``--help`` need not import every
+#: stage (tests/cli/test_build.py checks that the two agree).
+DEFAULT_EVALUATIONS = 60
 
 
 @contextlib.contextmanager
@@ -58,6 +64,8 @@ def _stage_bars(enabled: bool) -> Iterator[ProgressCallback]:
 
 def summary_lines(result: BuildResult, seconds: float) -> list[str]:
     """The few lines printed after a build: what was built, how long it all takes, where."""
+    from ipmcfab.build.summary import hours_text
+
     out, t = result.out_dir, result.timeline
     pieces = sum(p.copies for p in result.parts)
     what = f"robot {result.robot.chain}" if result.robot else "part"
@@ -95,8 +103,8 @@ def summary_lines(result: BuildResult, seconds: float) -> list[str]:
 
 @app.command("build")
 def build_command(
-    source: str = typer.Argument(
-        DEFAULT_INPUT,
+    source: str | None = typer.Argument(
+        None,
         metavar="INPUT",
         help="Robot or shape preset, spec file (.toml) or mesh; default the paper's LBBL robot.",
         show_default=False,
@@ -109,6 +117,8 @@ def build_command(
     quiet: bool = typer.Option(False, "--quiet", help="No progress bars."),
 ) -> None:
     """Build every part's files, G-code and protocol, the robot's gait, and a report."""
+    from ipmcfab.build import build
+
     if evaluations < 1:
         raise OptimizerError(f"--evaluations must be >= 1, got {evaluations}")
     start = time.perf_counter()

@@ -85,6 +85,15 @@ def test_bad_spec_field_is_one_line(tmp_path: Path) -> None:
     assert not (tmp_path / "out").exists()
 
 
+def test_help_defaults_are_the_librarys() -> None:
+    from ipmcfab.build import DEFAULT_EVALUATIONS
+    from ipmcfab.cli import build as cli_build
+
+    assert cli_build.DEFAULT_EVALUATIONS == DEFAULT_EVALUATIONS
+    r = CliRunner().invoke(app, ["build", "--help"])
+    assert r.exit_code == 0 and f"[default: {DEFAULT_EVALUATIONS}]" in " ".join(r.stdout.split())
+
+
 def test_refuses_an_output_that_is_not_a_build(tmp_path: Path) -> None:
     (tmp_path / "thesis.tex").write_text("months of work")
     code, _, stderr = _run("gripper", "-o", str(tmp_path))
