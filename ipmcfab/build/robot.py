@@ -48,9 +48,14 @@ ROBOT_FOLDER = "robot"
 
 #: Evaluations of the gait optimisation. assumption: on the robot the paper's BO converged
 #: after 15-20 evaluations (Results, Fig. 9), but on the model from a zero gait the learning
-#: package's BO needs more (measured, seeds 0 / 1: 24 evaluations 1.78 / 0.83 cm/min, 40: 2.90
-#: / 1.34, 60: 3.00 / 2.76, against 2.90 for the paper's gait); 60 cost about 4 s of CPU.
+#: package's BO needs more; 60 cost about 3 s of CPU.
 DEFAULT_EVALUATIONS = 60
+
+#: PI target of the gait optimisation: best observed plus a margin that shrinks with each
+#: evaluation (the paper's option after Eq. 12). Measured at 60 evaluations, seeds 0-3: 3.02,
+#: 3.02, 3.02, 3.02 cm/min, where T = best observed gave 3.00, 2.76, 1.49, 1.84 (greedy PI
+#: stalls near its first gaits); the paper's gait gives 2.90 on the same model.
+GAIT_TARGET = "shrinking"
 
 #: Samples per second of the drive waveforms. assumption: 1000 samples per 20 s period of the
 #: 0.05 Hz drive; successive samples differ by at most 2 pi f A / rate = 19 mV at 3 V, far
@@ -139,7 +144,9 @@ def gait_stage(
     """
     spec = assembly.spec
     with one_blas_thread():
-        run = optimize_gait(str(spec_path), "bo", "best", evaluations, seed=seed, progress=progress)
+        run = optimize_gait(
+            str(spec_path), "bo", GAIT_TARGET, evaluations, seed=seed, progress=progress
+        )
     phases = np.asarray(run.best_phases_deg, dtype=float)
     model = model_for_robot(spec, spec_path)
     trajectory = simulate(model, phases, AMPLITUDE_V, FREQUENCY_HZ, DURATION_S)

@@ -2,8 +2,9 @@
 
 Commands live in one module per family (``cli/shape.py``, ``cli/slice.py``, ...) and attach
 themselves to :data:`app`. They import their library inside the command body, so a quick
-command (``campaign record``, ``shape``) does not pay for every stage's imports. Every user error -- an :class:`~ipmcfab.errors.IpmcfabError` or a
-pydantic ``ValidationError`` -- becomes one line on stderr and exit status 2.
+command (``campaign record``, ``shape``) does not pay for every stage's imports. Every user
+error -- an :class:`~ipmcfab.errors.IpmcfabError` or a pydantic ``ValidationError`` -- becomes
+one line on stderr and exit status 2.
 """
 
 from __future__ import annotations

@@ -23,7 +23,16 @@ from ipmcfab.resources import find_preset
 from ipmcfab.specs.base import load_spec
 from ipmcfab.specs.robot import RobotSpec
 
-__all__ = ["RobotModel", "load_robot", "model_objective", "PlantObjective", "plant_objective"]
+__all__ = [
+    "RobotModel",
+    "load_robot",
+    "model_objective",
+    "PlantObjective",
+    "plant_objective",
+    "AMPLITUDE_V",
+    "FREQUENCY_HZ",
+    "DURATION_S",
+]
 
 FloatArray = NDArray[np.float64]
 

@@ -211,18 +211,7 @@ def test_rebuild_through_the_cli_is_byte_identical(lbbl_dir: Path, tmp_path: Pat
     assert r.exit_code == 0, r.stderr
     assert r.stdout.startswith(f"built crawler-lbbl (robot LBBL) into {again}/ in ")
     assert "28 files" in r.stdout.splitlines()[0]
-    differ = _same_files(lbbl_dir, again)
-    for name in PARTS:
-        gcode = f"parts/{name}/{name}.gcode"
-        assert (lbbl_dir / gcode).read_bytes() == (again / gcode).read_bytes()
-    # geometry's 3MF writer stamps zip entries with the current time: compare the members
-    assert set(differ) <= {"robot/crawler-lbbl.3mf"}
-    with (
-        zipfile.ZipFile(lbbl_dir / "robot/crawler-lbbl.3mf") as x,
-        zipfile.ZipFile(again / "robot/crawler-lbbl.3mf") as y,
-    ):
-        assert x.namelist() == y.namelist()
-        assert all(x.read(n) == y.read(n) for n in x.namelist())
+    assert _same_files(lbbl_dir, again) == []
 
 
 def test_unknown_input_writes_nothing(tmp_path: Path) -> None:

@@ -47,3 +47,13 @@ def test_missing_object_is_refused(tmp_path: Path) -> None:
     path.write_bytes(b"PK not really")
     with pytest.raises(MeshError, match="bad.3mf"):
         read_threemf(path)
+
+
+def test_same_assembly_gives_the_same_bytes(monkeypatch: pytest.MonkeyPatch) -> None:
+    import time
+
+    first = threemf_bytes({"c": cube()}, [("only", "c", np.eye(4))])
+    later = time.time() + 3600.0
+    monkeypatch.setattr(time, "time", lambda: later)
+    monkeypatch.setattr(time, "localtime", lambda *_: time.gmtime(later))
+    assert threemf_bytes({"c": cube()}, [("only", "c", np.eye(4))]) == first
