@@ -17,6 +17,7 @@ __all__ = [
     "DataError",
     "OptimizerError",
     "CampaignError",
+    "OutputError",
 ]
 
 
@@ -54,3 +55,7 @@ class OptimizerError(IpmcfabError, ValueError):
 
 class CampaignError(IpmcfabError, RuntimeError):
     """A campaign folder is locked, corrupt or in a state that forbids the request."""
+
+
+class OutputError(IpmcfabError, OSError):
+    """An output file or folder cannot be written (no such folder, read-only, folder in the way)."""

@@ -122,6 +122,8 @@ def hypotheses(
         plant_grid_step_deg=plant_grid_step,
     )
     rob = load_robot(robot)
+    if out.exists() and not out.is_dir():  # refuse before the hours-long run, not after it
+        fail(f"-o {out} is a file, not a folder: give a folder name")
     with _one_blas_thread(), progress_bar("hypotheses") as progress:
         results = run_hypotheses(rob, design, progress)
     if not results.runs:

@@ -7,7 +7,7 @@ from pathlib import Path
 import typer
 
 from ipmcfab.cli.app import app, fail, print_json, progress_bar
-from ipmcfab.io import atomic_write_text
+from ipmcfab.io import atomic_write_files
 
 __all__ = ["protocol"]
 
@@ -64,11 +64,14 @@ def protocol(
         )
     pictures = drawings(plan) if svg is not None else {}
     text = plan.to_markdown()
+    # The protocol and its drawings are written together: a bad --svg path changes no file.
+    outputs: dict[Path, bytes] = {}
     if out is not None:
-        atomic_write_text(out, text)
+        outputs[Path(out)] = text.encode("utf-8")
     for i, (name, picture) in enumerate(pictures.items()):
         target = Path(svg) if i == 0 else Path(svg).with_name(f"{Path(svg).stem}-{name}.svg")
-        atomic_write_text(target, picture)
+        outputs[target] = picture.encode("utf-8")
+    atomic_write_files(outputs)
     if as_json:
         print_json(plan.to_dict())
     elif out is None:

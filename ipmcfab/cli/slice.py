@@ -9,7 +9,7 @@ import typer
 
 from ipmcfab.cli.app import app, print_json, progress_bar
 from ipmcfab.errors import SliceError
-from ipmcfab.io import atomic_directory, atomic_write_bytes, atomic_write_text
+from ipmcfab.io import atomic_directory, atomic_write_files
 
 if TYPE_CHECKING:
     from ipmcfab.slicer import GcodeInfo
@@ -55,29 +55,41 @@ def slice_command(
     """Slice a part (or each distinct part of a robot) into G-code for the printer."""
     from ipmcfab.slicer import analyze_gcode, preview_png, slice_input
 
+    if preview is not None and preview.is_dir():  # before minutes of slicing, not after
+        raise SliceError(f"--preview {preview} is a folder: give a file name ending in .png")
     with progress_bar("slicing", enabled=not quiet) as progress:
         job = slice_input(source, material, printer, layer_height_mm, tuple(set_), progress)
     stem = Path(str(source)).stem
+    # Everything (G-code and previews) is rendered first and written together, so a bad
+    # --preview path leaves no new G-code behind either.
+    pngs: dict[Path, bytes] = {}
+    if preview is not None:
+        for r in job.results:
+            png = preview if not job.is_robot else preview.with_name(f"{preview.stem}-{r.name}.png")
+            if png.is_dir():
+                raise SliceError(f"--preview {png} is a folder: give a file name ending in .png")
+            pngs[png] = preview_png(
+                r.layers, f"{r.name}: {job.material.name} on {job.printer.name}"
+            )
     files: list[tuple[Path, str]] = []
     if job.is_robot:
         folder = out or Path(f"{stem}-gcode")
-        with atomic_directory(folder) as tmp:
-            for r in job.results:
-                atomic_write_text(tmp / f"{r.name}.gcode", r.gcode)
+        if folder.exists() and not folder.is_dir():
+            raise SliceError(f"-o {folder} is a file: a robot's G-code goes into a folder")
+        # merge: the folder may hold the user's other files (shape output); keep them.
+        with atomic_directory(folder, merge=True) as tmp:
+            atomic_write_files(
+                {**{tmp / f"{r.name}.gcode": r.gcode.encode() for r in job.results}, **pngs}
+            )
         files = [(folder / f"{r.name}.gcode", r.gcode) for r in job.results]
     else:
         target = out or Path(f"{stem}.gcode")
         if target.is_dir():
             raise SliceError(f"-o {target} is a folder: give a file name ending in .gcode")
-        atomic_write_text(target, job.results[0].gcode)
+        atomic_write_files({target: job.results[0].gcode.encode(), **pngs})
         files = [(target, job.results[0].gcode)]
-    if preview is not None:
-        for r in job.results:
-            png = preview if not job.is_robot else preview.with_name(f"{preview.stem}-{r.name}.png")
-            atomic_write_bytes(
-                png, preview_png(r.layers, f"{r.name}: {job.material.name} on {job.printer.name}")
-            )
-            typer.echo(f"wrote {png}")
+    for png in pngs:
+        typer.echo(f"wrote {png}")
     for (path, text), r in zip(files, job.results, strict=True):
         info = analyze_gcode(text)
         typer.echo(f"wrote {path}  ({r.name}, {job.material.name} on {job.printer.name})")

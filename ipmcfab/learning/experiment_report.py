@@ -1,6 +1,7 @@
 """Write the hypothesis results: a Markdown table, JSON, and figures like the paper's Fig. 6/9.
 
-Files (written into a temporary folder that replaces ``out_dir`` only when complete):
+Files (written into a temporary folder, then moved into ``out_dir`` only when complete; other
+files already in ``out_dir`` are kept):
 
 - ``hypotheses.md``: the design, the optimum, the summary table and the verdicts;
 - ``hypotheses.json``: the same numbers plus every run's per-evaluation scores;
@@ -246,7 +247,8 @@ def _fig9(results: HypothesisResults, path: Path) -> None:
 
 def write_results(results: HypothesisResults, out_dir: str | Path) -> Path:
     """Write the Markdown, JSON and figures into ``out_dir`` (atomically); returns the folder."""
-    with atomic_directory(out_dir) as tmp:
+    # merge: -o may name a folder that also holds the user's other files; keep them.
+    with atomic_directory(out_dir, merge=True) as tmp:
         (tmp / "hypotheses.md").write_text(results_to_markdown(results), encoding="utf-8")
         (tmp / "hypotheses.json").write_text(
             json.dumps(results_to_dict(results), indent=1), encoding="utf-8"

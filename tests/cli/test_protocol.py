@@ -103,3 +103,22 @@ def test_mesh_without_regions_is_refused(tmp_path: Path) -> None:
     assert "no plated electrode region" in result.stderr
     result = runner.invoke(app, ["protocol", str(path), "--svg", str(tmp_path / "x.svg")])
     assert result.exit_code == 2 and "linear actuators" in result.stderr
+
+
+@pytest.mark.parametrize("svg", ["/proc/ipmcfab-no-such/x.svg", "folder"])
+def test_bad_svg_path_leaves_the_protocol_unwritten(tmp_path: Path, svg: str) -> None:
+    (tmp_path / "folder").mkdir()
+    out = tmp_path / "p.md"
+    out.write_text("previous")
+    target = svg if svg.startswith("/") else str(tmp_path / svg)
+    result = runner.invoke(app, ["protocol", "linear-actuator", "-o", str(out), "--svg", target])
+    assert result.exit_code == 2 and "Traceback" not in result.stderr
+    assert result.stderr.startswith("error: ") and result.stderr.count("\n") == 1
+    assert out.read_text() == "previous"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["folder", "p.md"]
+
+
+def test_unwritable_output_is_one_line() -> None:
+    result = runner.invoke(app, ["protocol", "linear-actuator", "-o", "/proc/ipmcfab-x.md"])
+    assert result.exit_code == 2 and "cannot write" in result.stderr
+    assert result.stderr.count("\n") == 1

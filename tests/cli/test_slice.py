@@ -120,3 +120,46 @@ def test_robot_gives_one_gcode_per_distinct_part(tmp_path: Path) -> None:
         "gripper.gcode",
         "linear-actuator.gcode",
     ]
+
+
+@pytest.mark.parametrize(
+    ("option", "fragment"),
+    [
+        (["-o", "/proc/ipmcfab-x.gcode"], "cannot write"),
+        (["--preview", "/proc/ipmcfab-x.png"], "cannot write"),
+        (["--preview", "{tmp}"], "is a folder"),
+    ],
+)
+def test_unwritable_outputs_are_one_line_and_change_nothing(
+    tmp_path: Path, box_stl: Path, option: list[str], fragment: str
+) -> None:
+    out = tmp_path / "box.gcode"
+    out.write_text("previous")
+    args = [a.replace("{tmp}", str(tmp_path)) for a in option]
+    if "-o" not in args:
+        args += ["-o", str(out)]
+    r = runner.invoke(app, ["slice", str(box_stl), "--quiet", "--layer-height-mm", "0.3", *args])
+    assert r.exit_code == 2 and "Traceback" not in r.stderr
+    assert r.stderr.startswith("error: ") and r.stderr.count("\n") == 1 and fragment in r.stderr
+    assert out.read_text() == "previous"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["box.gcode", "box.stl"]
+
+
+@pytest.mark.slow
+def test_robot_output_never_replaces_a_file_or_the_users_other_files(tmp_path: Path) -> None:
+    a_file = tmp_path / "mine.stl"
+    a_file.write_text("solid")
+    base = ["slice", "crawler-lbbl", "--quiet", "--layer-height-mm", "0.3"]
+    r = runner.invoke(app, [*base, "-o", str(a_file)])
+    assert r.exit_code == 2 and "is a file" in r.stderr and r.stderr.count("\n") == 1
+    assert a_file.read_text() == "solid"
+    folder = tmp_path / "build"
+    folder.mkdir()
+    (folder / "notes.txt").write_text("mine")
+    r = runner.invoke(app, [*base, "-o", str(folder)])
+    assert r.exit_code == 0, r.stderr
+    assert sorted(p.name for p in folder.iterdir()) == [
+        "gripper.gcode",
+        "linear-actuator.gcode",
+        "notes.txt",
+    ]

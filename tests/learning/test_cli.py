@@ -42,6 +42,8 @@ def test_optimize_text_and_plot(tmp_path: Path) -> None:
         (["--plant", "--noise-snr", "10"], "own noise"),
         (["--plot", "out.txt"], ".png"),
         (["--evals", "0"], "--evals"),
+        (["--evals", "2", "--seed", "-1"], "--seed"),
+        (["--evals", "2", "--method", "random", "--plot", "/proc/ipmcfab-x.png"], "cannot write"),
     ],
 )
 def test_optimize_bad_input_is_one_line_exit_2(args: list[str], message: str) -> None:
@@ -90,3 +92,9 @@ def test_experiment_bad_input(tmp_path: Path) -> None:
     r = _run("experiment", "hypotheses", "--seeds", "0", "-o", str(tmp_path / "x"))
     assert r.exit_code == 2 and "seeds" in r.stderr
     assert not (tmp_path / "x").exists()
+    # An existing file as -o was once replaced by the results folder.
+    a_file = tmp_path / "mine.stl"
+    a_file.write_text("solid")
+    r = _run("experiment", "hypotheses", "--seeds", "1", "-o", str(a_file))
+    assert r.exit_code == 2 and "is a file" in r.stderr and r.stderr.count("\n") == 1
+    assert a_file.read_text() == "solid"
