@@ -25,6 +25,7 @@ __all__ = [
     "DEFAULT_AMPLITUDE_V",
     "DEFAULT_FREQUENCY_HZ",
     "DEFAULT_DURATION_S",
+    "MAX_DRIVE_PERIODS",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -35,6 +36,10 @@ DEFAULT_AMPLITUDE_V = 3.0
 DEFAULT_FREQUENCY_HZ = 0.05
 #: The paper's 60 s evaluations on the robot.
 DEFAULT_DURATION_S = 60.0
+#: assumption: the fast simulator takes 200 steps per drive period and keeps whole time series,
+#: so memory grows with duration x frequency (10^4 periods: ~0.7 GB, ~11 s for one gait);
+#: beyond this a run would exhaust memory instead of answering. The paper's runs are 3 periods.
+MAX_DRIVE_PERIODS = 10_000
 
 
 @dataclass(frozen=True)
@@ -97,6 +102,12 @@ def check_gaits(
         raise SpecError(f"frequency_hz must be positive, got {frequency_hz}")
     if not (np.isfinite(duration_s) and duration_s > 0):
         raise SpecError(f"duration_s must be positive, got {duration_s}")
+    if duration_s * frequency_hz > MAX_DRIVE_PERIODS:
+        raise SpecError(
+            f"duration_s x frequency_hz = {duration_s * frequency_hz:.3g} drive periods is more "
+            f"than {MAX_DRIVE_PERIODS} the simulator can hold in memory: shorten --duration-s "
+            "or lower --frequency-hz"
+        )
     return phases, amplitude
 
 

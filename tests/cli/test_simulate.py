@@ -56,6 +56,10 @@ def test_plot_is_written(tmp_path: Path) -> None:
         (["LBBL", "--phases", "0,0,270,90", "--method", "euler"], "--method"),
         (["gripper", "--phases", "0"], "not a robot spec"),
         (["LBBL", "--phases", "0,0,270,90", "--plot", "out.jpg"], "PNG"),
+        # Once ran out of memory (tens of GB of time samples) with a traceback.
+        (["LBBL", "--phases", "0,0,270,90", "--duration-s", "1e9"], "drive periods"),
+        (["LBBL", "--phases", "0,0,270,90", "--frequency-hz", "1e6"], "drive periods"),
+        (["LBBL", "--phases", "0,0,270,90", "--plot", "/proc/ipmcfab-x.png"], "cannot write"),
     ],
 )
 def test_bad_input_is_one_line_exit_2(args: list[str], fragment: str) -> None:
