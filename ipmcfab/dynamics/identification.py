@@ -134,6 +134,15 @@ def identify_step(
         method="lm",
     )
     a, tau = float(fit.x[0]), float(np.exp(fit.x[1]))
+    # assumption: a record shorter than a tenth of the fitted time constant shows under 10 %
+    # of the decay, too little to tell R from C; flat data fits an absurd tau (1e10 s).
+    span = float(np.ptp(t))
+    if not (np.isfinite(a) and np.isfinite(tau)) or tau > 10 * span:
+        raise DataError(
+            f"step data: the voltage does not decay within the record (fitted time constant "
+            f"{tau:.3g} s against {span:.3g} s of data); record longer after the step or check "
+            "that the columns are time and the voltage across R_e"
+        )
     if not 0 < a < step_v:
         raise DataError(
             f"step data: fitted initial voltage {a:.4g} V is not between 0 and the step "

@@ -87,6 +87,9 @@ def test_frequency_fit(tmp_path: Path, phase: bool) -> None:
         ("time_s,voltage_v\n0,0.6\n1,0.5\n2,0.4\n", ["--re-ohm", "0"], "--re-ohm"),
         ("time_s,voltage_v\n0,0.6\n1,0.5\n2,0.4\n", ["--re-ohm", "220", "--step-v", "0.5"],
          "--step-v"),
+        # Flat data once "fitted" a 5e10 s time constant with exit 0.
+        ("time_s,voltage_v\n0,0.5\n1,0.5\n2,0.5\n3,0.5\n", ["--re-ohm", "220"],
+         "does not decay"),
     ],
 )  # fmt: skip
 def test_step_bad_input(tmp_path: Path, content: str, args: list[str], fragment: str) -> None:
@@ -110,3 +113,12 @@ def test_frequency_bad_input(tmp_path: Path) -> None:
         assert fragment in result.stderr and result.stderr.count("\n") == 1
     missing = runner.invoke(app, ["identify", "step", str(tmp_path / "nope.csv"), "--re-ohm", "1"])
     assert missing.exit_code == 2 and "no such file" in missing.stderr
+
+
+def test_step_with_the_voltage_as_time_is_refused(tmp_path: Path) -> None:
+    path = step_csv(tmp_path / "s.csv")
+    result = runner.invoke(
+        app, ["identify", "step", str(path), "--re-ohm", "220", "--time-column", "voltage_v"]
+    )
+    assert result.exit_code == 2
+    assert "does not decay" in result.stderr and result.stderr.count("\n") == 1
