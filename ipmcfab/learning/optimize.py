@@ -131,6 +131,8 @@ def optimize_gait(
         progress: called after each evaluation.
     """
     check_options(method, target, evaluations, snr, plant)
+    if seed < 0:  # numpy's generators take only non-negative seeds
+        raise OptimizerError(f"--seed must be a non-negative integer, got {seed}")
     kind, fraction = parse_target(target)
     rob = robot if isinstance(robot, RobotModel) else load_robot(robot)
     objective = model_objective(rob)

@@ -41,3 +41,6 @@ def test_bad_combinations() -> None:
         optimize_gait("LBBL", "pg", "known:0.9")
     with pytest.raises(OptimizerError, match="own noise"):
         optimize_gait("LBBL", "bo", snr=10.0, plant=True)
+    # Once a numpy ValueError traceback from the CLI.
+    with pytest.raises(OptimizerError, match="--seed must be a non-negative"):
+        optimize_gait("LBBL", "random", evaluations=2, seed=-1)
