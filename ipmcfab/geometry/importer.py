@@ -51,6 +51,13 @@ def load_mesh_file(path: str | Path) -> trimesh.Trimesh:
     else:
         try:
             loaded = trimesh.load(path, file_type=suffix[1:], force="mesh", process=False)
+        except ImportError as exc:
+            # trimesh falls back to guessing a text encoding (an optional module) only for
+            # bytes that are neither a binary nor a text mesh: say that, not the module name.
+            raise MeshError(
+                f"{path}: not a readable {suffix[1:].upper()} file (neither a binary nor a "
+                "text mesh): re-export it from the CAD program"
+            ) from exc
         except Exception as exc:  # trimesh raises many types for a corrupt file
             raise MeshError(f"{path}: cannot read {suffix[1:].upper()}: {exc}") from exc
         if not isinstance(loaded, trimesh.Trimesh):

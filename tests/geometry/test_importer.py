@@ -90,6 +90,8 @@ def test_face_groups_become_regions(tmp_path: Path) -> None:
         ("empty.obj", b"", "no triangles"),
         ("model.step", b"ISO-10303-21;", "unsupported mesh format"),
         ("fake.3mf", b"not a zip", "cannot read 3MF"),
+        # Random bytes once gave "No module named 'charset_normalizer'".
+        ("noise.stl", bytes(range(256)) * 12, "not a readable STL file"),
     ],
 )
 def test_unreadable_files_are_clear_errors(
