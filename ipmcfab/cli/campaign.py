@@ -304,9 +304,10 @@ def track(
     # A bar only on a terminal: in a log or a pipe it is noise.
     with progress_bar("tracking", enabled=not json_out and sys.stderr.isatty()) as progress:
         result = track_video(video, region, scale_mm_per_px, fps, progress=progress)
-    write_positions_csv(output, result.series)
     series = result.series
+    # The speed first: a bad --trial-s must not leave a new positions file behind.
     speed = speed_from_positions(series.time_s, series.position_mm[:, 0], None, trial_s)
+    write_positions_csv(output, series)
     summary = {
         "frames": int(series.time_s.size),
         "fps": result.fps,

@@ -44,9 +44,13 @@ __all__ = [
     "direction_sign",
     "next_direction",
     "log_suggestion",
+    "MAX_SPEED_CM_MIN",
 ]
 
 CONFIG_NAME = "campaign.json"
+#: assumption: 10^4 cm/min (1.7 m/s) is orders of magnitude beyond any IPMC crawler (the
+#: paper's is ~2 cm/min); a larger --speed-cm-min is a typo, not a measurement.
+MAX_SPEED_CM_MIN = 1.0e4
 Direction = Literal["right", "left"]
 FloatArray = NDArray[np.float64]
 
@@ -343,6 +347,13 @@ def record_trial(
         raise DataError("give exactly one of --speed-cm-min and --track")
     if speed_cm_min is not None and not np.isfinite(speed_cm_min):
         raise DataError(f"--speed-cm-min must be a finite number, got {speed_cm_min}")
+    # A finite but absurd speed (1e308) overflowed the displacement to inf, which the JSON log
+    # cannot hold: a traceback after the lock was taken. Bound it far above any crawler.
+    if speed_cm_min is not None and abs(speed_cm_min) > MAX_SPEED_CM_MIN:
+        raise DataError(
+            f"--speed-cm-min {speed_cm_min:g} is beyond {MAX_SPEED_CM_MIN:g} cm/min: give the "
+            "measured speed in cm/min (the paper's robot crawls at about 2 cm/min)"
+        )
     if trial is not None and trial < 0:
         raise DataError(f"--trial must be >= 0, got {trial}")
     load_config(folder)

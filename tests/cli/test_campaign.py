@@ -95,6 +95,8 @@ def test_tour_new_suggest_record_status_export(tmp_path: Path) -> None:
         (["campaign", "suggest", "{d}/c", "--sample-rate-hz", "0"], "sample_rate_hz"),
         (["campaign", "record", "{d}/c"], "exactly one"),
         (["campaign", "record", "{d}/c", "--speed-cm-min", "1"], "no pending trial"),
+        # Once overflowed the displacement to inf: a JSON traceback.
+        (["campaign", "record", "{d}/c", "--speed-cm-min", "1e308"], "beyond"),
         (["campaign", "record", "{d}/c", "--track", "{d}/none.csv"], "no such positions file"),
         (["campaign", "export", "{d}/c"], "--json"),
         (["campaign", "status", "{d}"], "not a campaign folder"),

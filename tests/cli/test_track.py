@@ -68,6 +68,8 @@ def test_track_writes_positions_in_mm(tmp_path: Path) -> None:
         (["--scale-mm-per-px", "0"], "scale"),
         (["--fps", "-1"], "--fps"),
         (["-o", "{d}/trial.avi/p.csv"], "cannot write"),
+        # Once reported the error after writing p.csv.
+        (["--trial-s", "-1"], "positive length"),
     ],
 )
 def test_track_bad_input(tmp_path: Path, extra: list[str], message: str) -> None:
