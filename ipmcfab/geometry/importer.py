@@ -309,6 +309,13 @@ def _grouped_part(
         ids = np.asarray(list(faces), dtype=np.int64)
         if ids.size and (ids.min() < 0 or ids.max() >= n_raw):
             raise MeshError(f"{source}: face group {group!r} names faces outside 0..{n_raw - 1}")
+        taken = ids[raw_region[ids] != 0]
+        if taken.size:
+            other = regions[int(raw_region[taken[0]])].name
+            raise MeshError(
+                f"{source}: face {int(taken[0])} is in face groups {other!r} and {group!r}: "
+                "a face belongs to one electrode region; remove it from one of them"
+            )
         raw_region[ids] = index
         match = re.search(r"-(\d+)$", group)
         pair = int(match.group(1)) if match else index - 1

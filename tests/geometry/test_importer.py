@@ -81,6 +81,9 @@ def test_face_groups_become_regions(tmp_path: Path) -> None:
     assert part.region_area_mm2(0) == pytest.approx(400.0)
     with pytest.raises(MeshError, match="outside"):
         import_mesh(path, face_groups={"x": [999]})
+    # A face in two groups once went silently to the later one.
+    with pytest.raises(MeshError, match=f"face {top[0]} is in face groups 'a' and 'b'"):
+        import_mesh(path, face_groups={"a": top, "b": [top[0]]})
 
 
 @pytest.mark.parametrize(
