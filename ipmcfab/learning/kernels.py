@@ -24,6 +24,7 @@ each angle mapped to ``(cos, sin)``, one length scale per angle (MacKay's period
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from collections.abc import Sequence
 
 import numpy as np
@@ -36,7 +37,7 @@ __all__ = ["Kernel", "SquaredExponential", "Product"]
 FloatArray = NDArray[np.float64]
 
 
-class Kernel:
+class Kernel(ABC):
     """Base class of covariance functions; subclasses implement ``__call__``, ``theta``, ``bounds``
     and ``with_theta`` (``diag`` and ``gradient`` have generic defaults)."""
 
@@ -44,22 +45,22 @@ class Kernel:
     uses_trial_index: bool = False
 
     @property
+    @abstractmethod
     def theta(self) -> FloatArray:
         """(p,) log hyperparameters."""
-        raise NotImplementedError
 
     @property
+    @abstractmethod
     def bounds(self) -> FloatArray:
         """(p, 2) lower and upper bounds of ``theta`` (log space)."""
-        raise NotImplementedError
 
+    @abstractmethod
     def with_theta(self, theta: FloatArray) -> Kernel:
         """Return a copy with log hyperparameters ``theta`` (p,)."""
-        raise NotImplementedError
 
+    @abstractmethod
     def __call__(self, A: FloatArray, B: FloatArray) -> FloatArray:
         """Covariance matrix (n, m) between inputs ``A`` (n, d) and ``B`` (m, d)."""
-        raise NotImplementedError
 
     def diag(self, A: FloatArray) -> FloatArray:
         """(n,) prior variance at each row of ``A`` (n, d)."""
