@@ -11,9 +11,9 @@ from __future__ import annotations
 import tomllib
 from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Annotated, Any, TypeVar
 
-from pydantic import BaseModel, ConfigDict, ValidationError, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from ipmcfab.errors import SpecError
 
@@ -25,9 +25,23 @@ __all__ = [
     "parse_spec",
     "load_spec",
     "format_validation_error",
+    "FileName",
 ]
 
 SpecT = TypeVar("SpecT", bound=BaseModel)
+
+
+def _plain_file_name(value: str) -> str:
+    # A name with "/" or ".." wrote the part's files outside the -o folder.
+    if value in (".", "..") or any(c in value for c in "/\\\x00"):
+        raise ValueError(
+            f"{value!r} names the output files: use one plain name, without '/' or '\\'"
+        )
+    return value
+
+
+#: A spec's ``name`` that becomes output file names: one path component, never a path.
+FileName = Annotated[str, Field(min_length=1), AfterValidator(_plain_file_name)]
 
 
 class Spec(BaseModel):

@@ -6,7 +6,7 @@ from typing import Literal
 
 from pydantic import Field, field_validator, model_validator
 
-from ipmcfab.specs.base import Spec
+from ipmcfab.specs.base import FileName, Spec
 
 __all__ = ["RobotSpec"]
 
@@ -15,7 +15,7 @@ class RobotSpec(Spec):
     """A crawling robot (paper Fig. 3, Fig. 5a): modules along a tube, rear to front."""
 
     kind: Literal["robot"] = Field(description="Marks the file as a robot spec.")
-    name: str = Field(min_length=1, description="Name used for output files.")
+    name: FileName = Field(description="Name used for output files.")
     chain: str = Field(
         description="Modules from rear to front: L = gripper leg, B = linear-actuator body.",
     )

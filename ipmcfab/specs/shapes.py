@@ -19,7 +19,7 @@ from pydantic import Field, ValidationError, model_validator
 from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from ipmcfab.errors import SpecError
-from ipmcfab.specs.base import Spec, parse_spec
+from ipmcfab.specs.base import FileName, Spec, parse_spec
 
 __all__ = [
     "LinearActuatorSpec",
@@ -63,7 +63,7 @@ class LinearActuatorSpec(Spec):
     """
 
     kind: Literal["linear_actuator"] = Field(description="Marks the file as a linear actuator.")
-    name: str = Field(min_length=1, description="Name used for output files.")
+    name: FileName = Field(description="Name used for output files.")
     a_mm: float = Field(default=20.0, gt=0, le=200, description="Outer semi-major axis (mm).")
     b_mm: float = Field(default=8.0, gt=0, le=200, description="Outer semi-minor axis (mm).")
     wall_mm: float = Field(
@@ -176,7 +176,7 @@ class GripperSpec(Spec):
     """
 
     kind: Literal["gripper"] = Field(description="Marks the file as a gripper.")
-    name: str = Field(min_length=1, description="Name used for output files.")
+    name: FileName = Field(description="Name used for output files.")
     tube_diameter_mm: float = Field(
         default=10.0, gt=0, le=200, description="Diameter of the tube the gripper holds (mm)."
     )

@@ -8,7 +8,14 @@ import pytest
 from pydantic import Field
 
 from ipmcfab.errors import SpecError
-from ipmcfab.specs.base import Provenanced, Spec, apply_overrides, load_spec, load_toml
+from ipmcfab.specs.base import (
+    FileName,
+    Provenanced,
+    Spec,
+    apply_overrides,
+    load_spec,
+    load_toml,
+)
 
 
 class _Box(Spec):
@@ -77,3 +84,22 @@ def test_provenance_required_for_every_constant() -> None:
         _Constants(rate=1.0, provenance={})
     with pytest.raises(ValueError, match="must start with"):
         _Constants(rate=1.0, provenance={"rate": "because"})
+
+
+class Named(Spec):
+    name: FileName
+
+
+@pytest.mark.parametrize("name", ["../escaped", "a/b", "/tmp/abs", "..", ".", "a\\b"])
+def test_file_name_refuses_paths(tmp_path: Path, name: str) -> None:
+    path = tmp_path / "n.toml"
+    path.write_text(f"name = '{name}'\n")  # a TOML literal string: backslashes stay as given
+    with pytest.raises(SpecError, match="name: .* names the output files"):
+        load_spec(Named, path)
+
+
+def test_file_name_accepts_plain_and_unicode_names(tmp_path: Path) -> None:
+    for name in ["linear-actuator", "crawler_v2.1", "\u2603"]:
+        path = tmp_path / "n.toml"
+        path.write_text(f'name = "{name}"\n', encoding="utf-8")
+        assert load_spec(Named, path).name == name
