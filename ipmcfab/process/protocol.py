@@ -229,6 +229,12 @@ def plan_protocol(
         volume, basis = bath_volume_ml(extents, polymer_g, recipe.hydrolysis)
     else:
         volume, basis = float(bath_ml), "user"
+        parts_ml = sum(p.part.volume_mm3 * p.count for p in plans) / 1000.0
+        if volume <= parts_ml:
+            raise ProcessError(
+                f"--bath-ml {volume:g} is less than the parts' own volume ({parts_ml:.3g} mL): "
+                "they cannot be immersed; leave --bath-ml out for a bath sized from the parts"
+            )
     bath = hydrolysis_bath(volume, polymer_g, ew, recipe.hydrolysis, basis)
     conv = conversion(polymer_g, ew)
     plated = sum(p.part.plated_area_mm2 * p.count for p in plans)

@@ -68,6 +68,8 @@ def test_temperature_changes_the_time() -> None:
         (["linear-actuator", "--temperature-c", "100"], "outside the hydrolysis window"),
         (["linear-actuator", "--temperature-c", "10"], "outside the hydrolysis window"),
         (["linear-actuator", "--bath-ml", "-5"], "--bath-ml -5"),
+        # A 1 uL bath for a 0.26 mL part was once planned, with warnings only.
+        (["linear-actuator", "--bath-ml", "0.001"], "cannot be immersed"),
         (["linear-actuator", "--cycles", "0"], "--cycles 0"),
         (["gripper", "--svg", "x.svg"], "linear actuators"),
         (["gripper", "--model", "cubic"], "--model 'cubic'"),
