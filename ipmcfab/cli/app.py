@@ -20,6 +20,9 @@ import typer.core
 from pydantic import ValidationError
 from rich.progress import BarColumn, Progress, TaskID, TextColumn, TimeElapsedColumn
 
+# typer vendors click; typer.core itself imports these from here.
+from typer._click.exceptions import NoArgsIsHelpError, UsageError
+
 from ipmcfab import __version__
 from ipmcfab.errors import IpmcfabError
 from ipmcfab.progress import ProgressCallback
@@ -46,6 +49,14 @@ class _UserErrorGroup(typer.core.TyperGroup):
             raise typer.Exit(USER_ERROR) from None
         except ValidationError as exc:
             typer.echo(f"error: {_one_line(format_validation_error(exc))}", err=True)
+            raise typer.Exit(USER_ERROR) from None
+        except NoArgsIsHelpError:
+            raise  # a bare sub-group prints its help, as intended
+        except UsageError as exc:
+            # A bad option value, unknown option or missing argument: click prints four lines
+            # (usage, hint, blank, error); the house rule is one.
+            where = f" (see '{exc.ctx.command_path} --help')" if exc.ctx is not None else ""
+            typer.echo(f"error: {_one_line(exc.format_message())}{where}", err=True)
             raise typer.Exit(USER_ERROR) from None
 
 

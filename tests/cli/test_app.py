@@ -30,3 +30,24 @@ def test_user_error_is_one_line_and_status_2() -> None:
     assert result.exit_code == 2
     assert result.stderr.strip() == "error: shape.toml: wall_mm: too thick second line"
     assert result.exception is None or isinstance(result.exception, SystemExit)
+
+
+def test_usage_errors_are_one_line_and_status_2() -> None:
+    # click prints usage, a hint, a blank line and the error: four lines, once.
+    cases = [
+        (["slice", "x.stl", "--layer-height-mm", "abc"], "'--layer-height-mm'"),
+        (["simulate"], "Missing argument 'ROBOT'"),
+        (["estimate", "x.stl", "--no-such-option"], "No such option"),
+        (["no-such-command"], "No such command"),
+        (["identify", "step", "x.csv"], "Missing option '--re-ohm'"),
+    ]
+    for args, fragment in cases:
+        result = runner.invoke(app, args)
+        assert result.exit_code == 2, args
+        assert result.stderr.startswith("error: ") and result.stderr.count("\n") == 1, args
+        assert fragment in result.stderr and "--help" in result.stderr
+
+
+def test_bare_sub_group_still_prints_its_help() -> None:
+    result = runner.invoke(app, ["campaign"])
+    assert "Commands" in result.stdout + result.stderr and "error:" not in result.stderr
