@@ -19,13 +19,29 @@ from ipmcfab.slicer.flow import filament_area_mm2
 
 __all__ = ["Moves", "GcodeInfo", "parse_moves", "analyze_gcode", "AUXILIARY_ROLES"]
 
+
+def _words(text: str) -> dict[str, float]:
+    """The words of one G-code command after its head: letter -> number.
+
+    Words are separated by white space, as every slicer writes them; ``float`` reads each
+    number, so exponents (``E1e-3``, upper-cased to ``E1E-3``) are read right. A word whose
+    number does not parse is ignored, as firmware ignores it.
+    """
+    words: dict[str, float] = {}
+    for token in text.split():
+        try:
+            words[token[0]] = float(token[1:])
+        except ValueError:
+            continue
+    return words
+
+
 #: ``;TYPE:`` names (lower case, substrings) of extrusions that are not part of the part.
 AUXILIARY_ROLES = ("prime", "skirt", "brim", "wipe", "purge")
 
 _HEADER = re.compile(
     r"^;\s*(filament_diameter(?:_mm)?|density_g_cm3|filament_density)\s*=\s*([0-9.]+)"
 )
-_WORD = re.compile(r"([A-Z])(-?[0-9]*\.?[0-9]+)")
 
 
 @dataclass(frozen=True)
@@ -114,23 +130,23 @@ def parse_moves(text: str) -> tuple[Moves, dict[str, float]]:
         code = line.split(";", 1)[0].upper()
         head = code.split(None, 1)[0] if code else ""
         if head in ("G0", "G1"):
-            words = dict(_WORD.findall(code[len(head) :]))
-            nx = float(words["X"]) + (0 if abs_xyz else x) if "X" in words else x
-            ny = float(words["Y"]) + (0 if abs_xyz else y) if "Y" in words else y
-            nz = float(words["Z"]) + (0 if abs_xyz else z) if "Z" in words else z
+            words = _words(code[len(head) :])
+            nx = words["X"] + (0 if abs_xyz else x) if "X" in words else x
+            ny = words["Y"] + (0 if abs_xyz else y) if "Y" in words else y
+            nz = words["Z"] + (0 if abs_xyz else z) if "Z" in words else z
             de = 0.0
             if "E" in words:
-                value = float(words["E"])
+                value = words["E"]
                 de = value - e if abs_e else value
                 e = value if abs_e else e + value
             if "F" in words:
-                feed = float(words["F"]) / 60.0
+                feed = words["F"] / 60.0
             rows.append((x, y, z, nx, ny, nz, de, feed, role))
             x, y, z = nx, ny, nz
         elif head == "G92":
-            words = dict(_WORD.findall(code[3:]))
+            words = _words(code[3:])
             if "E" in words:
-                e = float(words["E"])
+                e = words["E"]
         elif head == "G90":
             abs_xyz, abs_e = True, True
         elif head == "G91":
@@ -140,8 +156,8 @@ def parse_moves(text: str) -> tuple[Moves, dict[str, float]]:
         elif head == "M83":
             abs_e = False
         elif head in ("M104", "M109", "M140", "M190"):
-            words = dict(_WORD.findall(code[len(head) :]))
-            temp = float(words.get("S") or words.get("R") or "0")
+            words = _words(code[len(head) :])
+            temp = words.get("S", words.get("R", 0.0))
             key = "max_bed_temp_c" if head in ("M140", "M190") else "max_nozzle_temp_c"
             facts[key] = max(facts[key], temp)
     arr = np.array(rows, dtype=float).reshape(-1, 9)

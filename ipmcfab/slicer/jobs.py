@@ -11,7 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from ipmcfab.geometry import Assembly, Part, load_input
+from ipmcfab.errors import PrintabilityError
+from ipmcfab.geometry import Assembly, Part, check_printability, load_input
 from ipmcfab.progress import ProgressCallback
 from ipmcfab.slicer.pipeline import SliceResult, slice_part
 from ipmcfab.slicer.settings import SliceSettings, settings_from_overrides
@@ -71,8 +72,9 @@ def slice_input(
 ) -> SliceJob:
     """Load ``source`` and slice it; a robot gives one result per distinct part.
 
-    Raises the loaders' :class:`SpecError`/:class:`MeshError` and the slicer's errors;
-    nothing is written.
+    Raises the loaders' :class:`SpecError`/:class:`MeshError`, a :class:`PrintabilityError`
+    for a part the printer cannot make (a wall thinner than one bead, measured on the mesh, or
+    a part larger than the build volume), and the slicer's errors; nothing is written.
     """
     routed = route_overrides(tuple(overrides))
     mat = load_material(material, routed.material)
@@ -80,6 +82,13 @@ def slice_input(
     settings = settings_from_overrides(routed.settings, layer_height_mm=layer_height_mm)
     loaded = load_input(source, routed.spec)
     parts: list[Part] = list(loaded.parts.values()) if isinstance(loaded, Assembly) else [loaded]
+    build_volume = (prn.build_x_mm, prn.build_y_mm, prn.build_z_mm)
+    width = settings.width_mm(prn.nozzle_diameter_mm)
+    for part in parts:
+        try:
+            check_printability(part.mesh, prn.nozzle_diameter_mm, build_volume, width)
+        except PrintabilityError as exc:
+            raise PrintabilityError(f"{part.name} on {prn.name}: {exc}") from exc
     results = tuple(slice_part(part, mat, prn, settings, progress) for part in parts)
     return SliceJob(
         source=str(source),

@@ -163,3 +163,13 @@ def test_robot_output_never_replaces_a_file_or_the_users_other_files(tmp_path: P
         "linear-actuator.gcode",
         "notes.txt",
     ]
+
+
+def test_wall_under_one_bead_is_refused_before_slicing(tmp_path: Path) -> None:
+    out = tmp_path / "thin.gcode"
+    r = CliRunner().invoke(
+        app, ["slice", "linear-actuator", "--set", "wall_mm=0.2", "-o", str(out), "--quiet"]
+    )
+    assert r.exit_code == 2
+    assert "linear-actuator on ipmc-printer" in r.stderr and "wall" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and not out.exists()

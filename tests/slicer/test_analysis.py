@@ -64,3 +64,10 @@ def test_relative_positioning() -> None:
 def test_not_gcode_is_an_error() -> None:
     with pytest.raises(SliceError, match="no G0/G1"):
         analyze_gcode("hello\nworld\n")
+
+
+def test_numbers_with_exponents_are_read() -> None:
+    info = analyze_gcode("M104 S3e2\nM140 S2.0e2\nM83\nG1 X1 Y0 Z0.1 E1e-1 F600\nG1 X2 E+.1\n")
+    assert info.max_nozzle_temp_c == 300 and info.max_bed_temp_c == 200
+    assert info.filament_mm == pytest.approx(0.2)
+    assert info.bbox_max_mm[0] == 2.0
