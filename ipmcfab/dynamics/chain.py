@@ -40,7 +40,7 @@ from numpy.typing import NDArray
 from ipmcfab.dynamics.calibration import CALIBRATED_ALPHA
 from ipmcfab.errors import SpecError
 from ipmcfab.estimate.parameters import RobotParameters, measured_parameters
-from ipmcfab.specs.robot import RobotSpec
+from ipmcfab.specs.robot import RobotSpec, validate_chain
 
 __all__ = [
     "ChainModel",
@@ -61,27 +61,6 @@ C_OPEN_FRAC = 0.05
 GRIP_WIDTH_FRAC = 0.1
 #: Friction of a node without a leg, as a fraction of body 1's c (assumption, issue 5).
 IDLE_FRICTION_FRAC = 0.1
-
-
-def validate_chain(chain: str) -> str:
-    """Return ``chain`` upper-cased after checking it is a valid L/B chain (rear to front).
-
-    Raises:
-        SpecError: unknown letters, no body, or two adjacent legs.
-    """
-    text = chain.strip().upper()
-    bad = sorted(set(text) - {"L", "B"})
-    if bad:
-        raise SpecError(
-            f"chain {chain!r}: unknown module letter(s) {''.join(bad)}: use L (leg) and B (body)"
-        )
-    if "B" not in text:
-        raise SpecError(f"chain {chain!r}: a chain needs at least one B (body)")
-    if "LL" in text:
-        raise SpecError(
-            f"chain {chain!r}: two legs (LL) cannot be adjacent: put a body between them"
-        )
-    return text
 
 
 def _leg_nodes(chain: str) -> tuple[int, ...]:

@@ -6,9 +6,31 @@ from typing import Literal
 
 from pydantic import Field, field_validator, model_validator
 
+from ipmcfab.errors import SpecError
 from ipmcfab.specs.base import FileName, Spec
 
-__all__ = ["RobotSpec"]
+__all__ = ["RobotSpec", "validate_chain"]
+
+
+def validate_chain(chain: str) -> str:
+    """Return ``chain`` upper-cased after checking it is a valid L/B chain (rear to front).
+
+    Raises:
+        SpecError: unknown letters, no body, or two adjacent legs.
+    """
+    text = chain.strip().upper()
+    bad = sorted(set(text) - {"L", "B"})
+    if bad:
+        raise SpecError(
+            f"chain {chain!r}: unknown module letter(s) {''.join(bad)}: use L (leg) and B (body)"
+        )
+    if "B" not in text:
+        raise SpecError(f"chain {chain!r}: a chain needs at least one B (body)")
+    if "LL" in text:
+        raise SpecError(
+            f"chain {chain!r}: two legs (LL) cannot be adjacent: put a body between them"
+        )
+    return text
 
 
 class RobotSpec(Spec):
@@ -49,15 +71,7 @@ class RobotSpec(Spec):
     @field_validator("chain")
     @classmethod
     def _valid_chain(cls, chain: str) -> str:
-        chain = chain.strip().upper()
-        bad = sorted(set(chain) - {"L", "B"})
-        if bad:
-            raise ValueError(f"unknown module letter(s) {''.join(bad)}: use L (leg) and B (body)")
-        if "B" not in chain:
-            raise ValueError("a chain needs at least one B (body)")
-        if "LL" in chain:
-            raise ValueError("two legs (LL) cannot be adjacent: put a body between them")
-        return chain
+        return validate_chain(chain)  # a SpecError is a ValueError: pydantic reports it
 
     @model_validator(mode="after")
     def _actuator_counts(self) -> RobotSpec:
