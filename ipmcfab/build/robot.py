@@ -8,8 +8,6 @@ drive waveforms (``ipmcfab.learning.waveforms``). Everything goes under ``robot/
 
 from __future__ import annotations
 
-import contextlib
-from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -28,6 +26,7 @@ from ipmcfab.estimate import ParameterRow, estimate_robot, format_parameter_tabl
 from ipmcfab.geometry import Assembly, assembly_file
 from ipmcfab.learning.optimize import optimize_gait, plot_run
 from ipmcfab.learning.robots import AMPLITUDE_V, DURATION_S, FREQUENCY_HZ
+from ipmcfab.learning.threads import one_blas_thread
 from ipmcfab.learning.waveforms import drive_waveforms, waveforms_csv
 from ipmcfab.progress import ProgressCallback
 
@@ -40,7 +39,6 @@ __all__ = [
     "parameter_stage",
     "paired_rows",
     "gait_stage",
-    "one_blas_thread",
     "gait_document",
 ]
 
@@ -111,20 +109,6 @@ def paired_rows(
     if len(measured) != len(estimated):
         return [(r, None) for r in estimated]
     return list(zip(estimated, measured, strict=True))
-
-
-@contextlib.contextmanager
-def one_blas_thread() -> Iterator[None]:
-    """Limit BLAS to one thread while the optimiser runs.
-
-    The GP's matrices are tiny (tens of rows): two BLAS threads on a busy two-core machine
-    made the optimisation 4x more CPU and up to 40x more wall-clock (measured: 93 s against
-    2 s for 24 evaluations at load 12), and never help.
-    """
-    from threadpoolctl import threadpool_limits  # type: ignore[import-untyped]
-
-    with threadpool_limits(limits=1, user_api="blas"):
-        yield
 
 
 def gait_stage(

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import contextlib
-from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -15,18 +13,6 @@ __all__ = ["optimize", "hypotheses"]
 
 experiment_app = typer.Typer(help="Re-run the paper's experiments.", no_args_is_help=True)
 app.add_typer(experiment_app, name="experiment")
-
-
-@contextlib.contextmanager
-def _one_blas_thread() -> Iterator[None]:
-    # Small GP matrices: multi-threaded BLAS on a busy machine is far slower than one thread.
-    try:
-        from threadpoolctl import threadpool_limits  # type: ignore[import-untyped]
-    except ImportError:
-        yield
-        return
-    with threadpool_limits(limits=1, user_api="blas"):
-        yield
 
 
 @app.command()
@@ -50,7 +36,9 @@ def optimize(
     snr = parse_snr(noise_snr)
     check_options(method, target, evals, snr, plant)
     rob = load_robot(robot)
-    with _one_blas_thread(), progress_bar("optimising", enabled=not json_out) as progress:
+    from ipmcfab.learning.threads import one_blas_thread
+
+    with one_blas_thread(), progress_bar("optimising", enabled=not json_out) as progress:
         try:
             result = optimize_gait(rob, method, target, evals, snr, seed, plant, progress)
         except KeyboardInterrupt:
@@ -124,7 +112,9 @@ def hypotheses(
     rob = load_robot(robot)
     if out.exists() and not out.is_dir():  # refuse before the hours-long run, not after it
         fail(f"-o {out} is a file, not a folder: give a folder name")
-    with _one_blas_thread(), progress_bar("hypotheses") as progress:
+    from ipmcfab.learning.threads import one_blas_thread
+
+    with one_blas_thread(), progress_bar("hypotheses") as progress:
         results = run_hypotheses(rob, design, progress)
     if not results.runs:
         fail("interrupted before the first run finished: nothing was written")

@@ -1,9 +1,4 @@
-"""Learning tests run their small linear algebra on one BLAS thread.
-
-A GP's matrices are at most a few hundred rows; on a shared 2-core machine a multi-threaded
-OpenBLAS spends far longer synchronising its threads than computing (measured 60x slower).
-threadpoolctl comes with the benchmark extras; without it the tests still run, just slower.
-"""
+"""Learning tests run their small linear algebra on one BLAS thread (see learning/threads.py)."""
 
 from __future__ import annotations
 
@@ -11,13 +6,10 @@ from collections.abc import Iterator
 
 import pytest
 
+from ipmcfab.learning.threads import one_blas_thread
+
 
 @pytest.fixture(autouse=True)
 def _one_blas_thread() -> Iterator[None]:
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # pragma: no cover - optional
-        yield
-        return
-    with threadpool_limits(limits=1, user_api="blas"):
+    with one_blas_thread():
         yield
