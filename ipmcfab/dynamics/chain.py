@@ -23,6 +23,19 @@ is written here as an assumption:
   threshold is a fixed property of the gripper even when the plant degrades C.
 * **A node without a leg** drags on the tube with a constant ``idle_friction_frac = 0.1`` of body
   1's c (assumption: the bare joint touches the tube lightly).
+* **Coulomb bound with normal load** (issue 18; science-review §4.2). The grippers are the
+  robot's only contacts with the tube, so they carry its weight: each leg's share
+  ``leg_weight_n`` follows the lever rule (a node's weight goes to the nearest leg on each side,
+  split by node distance; outside the outermost legs, all to the end leg). A closed gripper adds
+  its normal force ``grip_force_n`` (its blocked force at the paper's 3 V and 0.05 Hz; the
+  gripper's force per charge is taken equal to the bodies' alpha, an assumption of low
+  confidence: the same wall, material and coupling, another ring). A leg's friction force is
+  bounded by ``mu N``, ``N = leg_weight_n + g grip_force_n``: the regularised law
+  ``f = -F tanh(c v / F)`` of ``electrical.py``, whose limit for F -> infinity (or
+  ``friction_coefficient = inf``) is the viscous model above. ``mu = 0.3`` is an assumption
+  (wet plated ionomer on a polymer tube, 0.1-0.5; measure it with a tilt test). The simulators
+  carry the bound; whether a design crawls at all is the quasi-static Coulomb balance of
+  ``grip.py``, which uses the same bound.
 
 Actuator order everywhere: bodies rear to front, then legs rear to front (the paper's Table 2
 columns). Units are SI throughout.
@@ -39,6 +52,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ipmcfab.dynamics.calibration import CALIBRATED_ALPHA
+from ipmcfab.dynamics.drive import DEFAULT_AMPLITUDE_V as _PAPER_AMPLITUDE_V
+from ipmcfab.dynamics.drive import DEFAULT_FREQUENCY_HZ as _PAPER_FREQUENCY_HZ
 from ipmcfab.errors import SpecError
 from ipmcfab.parameters import RobotParameters, measured_parameters
 from ipmcfab.specs.robot import RobotSpec, validate_chain
@@ -54,6 +69,9 @@ __all__ = [
     "C_OPEN_FRAC",
     "GRIP_WIDTH_FRAC",
     "IDLE_FRICTION_FRAC",
+    "FRICTION_COEFFICIENT",
+    "GRAVITY_M_S2",
+    "leg_weight_shares",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -64,6 +82,11 @@ C_OPEN_FRAC = 0.05
 GRIP_WIDTH_FRAC = 0.1
 #: Friction of a node without a leg, as a fraction of body 1's c (assumption, issue 5).
 IDLE_FRICTION_FRAC = 0.1
+#: Friction coefficient mu between a gripper and the tube. assumption: a wet, Pt-plated ionomer
+#: on a polymer or glass tube; 0.1-0.5 is the plausible range (no measurement in the paper).
+FRICTION_COEFFICIENT = 0.3
+#: Standard gravity (m/s^2), for the legs' share of the robot's weight.
+GRAVITY_M_S2 = 9.80665
 #: Most modules in a chain. assumption: the paper's robots have 4 and 5 modules and Table 1
 #: measures 3 bodies and 3 legs (longer chains reuse them); the fast simulator's work grows with
 #: the square of the bodies, so 24 modules is already several times the cost of LBLBL per gait.
@@ -109,6 +132,34 @@ def actuator_names(chain: str | ChainModel) -> list[str]:
     return [f"body {i + 1}" for i in range(n_bodies)] + [f"leg {i + 1}" for i in range(n_legs)]
 
 
+def leg_weight_shares(node_mass_kg: FloatArray, leg_nodes: tuple[int, ...]) -> FloatArray:
+    """(n_l,) mass (kg) each leg carries: the lever rule along the chain.
+
+    The grippers are the only contacts with the tube. A leg's own node goes to it; a node
+    between two legs is split between them in inverse proportion to its distance from each
+    (a rigid beam on two supports, nodes equally spaced); a node beyond the outermost leg goes
+    to that leg (assumption: the overhang rests on it).
+    """
+    mass = np.asarray(node_mass_kg, dtype=float)
+    share = np.zeros(len(leg_nodes))
+    if not leg_nodes:
+        return share
+    nodes = np.asarray(leg_nodes)
+    for j, m in enumerate(mass):
+        right = int(np.searchsorted(nodes, j))
+        if right < len(nodes) and nodes[right] == j:
+            share[right] += m
+        elif right == 0:
+            share[0] += m
+        elif right == len(nodes):
+            share[-1] += m
+        else:
+            a, b = nodes[right - 1], nodes[right]
+            share[right - 1] += m * (b - j) / (b - a)
+            share[right] += m * (j - a) / (b - a)
+    return share
+
+
 def _readonly(values: Any) -> FloatArray:
     array = np.array(values, dtype=np.float64)
     array.setflags(write=False)
@@ -146,6 +197,11 @@ class ChainModel:
         c_open_frac: friction an open leg keeps, as a fraction of its c_closed.
         grip_width_frac: switch width as a fraction of the leg's C A.
         source: where the parameters came from.
+        friction_coefficient: mu of the legs' Coulomb bound (``inf``: the viscous model).
+        leg_weight_n: (n_l,) each leg's share of the robot's weight (N); default the lever
+            rule on the node masses (:func:`leg_weight_shares`).
+        grip_force_n: (n_l,) a closed gripper's normal force on the tube (N); default the
+            bodies' mean alpha times the leg's charge amplitude at 3 V and 0.05 Hz.
     """
 
     chain: str
@@ -161,9 +217,17 @@ class ChainModel:
     c_open_frac: float = C_OPEN_FRAC
     grip_width_frac: float = GRIP_WIDTH_FRAC
     source: str = ""
+    friction_coefficient: float = FRICTION_COEFFICIENT
+    leg_weight_n: FloatArray | None = None
+    grip_force_n: FloatArray | None = None
 
     def __post_init__(self) -> None:
         n_b, n_l = self.n_bodies, self.n_legs
+        if self.leg_weight_n is None and self.node_mass_kg.shape == (n_b + 1,):
+            weights = leg_weight_shares(self.node_mass_kg, self.leg_nodes) * GRAVITY_M_S2
+            object.__setattr__(self, "leg_weight_n", _readonly(weights))
+        if self.grip_force_n is None and self.capacitance_f.shape == (n_b + n_l,):
+            object.__setattr__(self, "grip_force_n", _readonly(self._paper_grip_force()))
         expected = {
             "resistance_ohm": (self.resistance_ohm, n_b + n_l),
             "capacitance_f": (self.capacitance_f, n_b + n_l),
@@ -194,6 +258,28 @@ class ChainModel:
                 f"grip_width_frac must be positive, got {self.grip_width_frac}",
                 field="grip_width_frac",
             )
+        if not self.friction_coefficient > 0:  # inf is allowed: the viscous limit
+            raise SpecError(
+                f"friction_coefficient must be positive, got {self.friction_coefficient}",
+                field="friction_coefficient",
+            )
+        for name in ("leg_weight_n", "grip_force_n"):
+            values = getattr(self, name)
+            if values is None or values.shape != (n_l,):
+                raise SpecError(f"{name} must have shape ({n_l},)", field=name)
+            if not np.all(np.isfinite(values)) or not np.all(values >= 0):
+                raise SpecError(
+                    f"{name} must be non-negative and finite, got {values.tolist()}", field=name
+                )
+
+    def _paper_grip_force(self) -> FloatArray:
+        """Each gripper's blocked force at the paper's drive: mean body alpha x its charge
+        amplitude ``C A / sqrt(1 + (w R C)^2)`` at 3 V and 0.05 Hz (N)."""
+        n_b = self.n_bodies
+        r, c = self.resistance_ohm[n_b:], self.capacitance_f[n_b:]
+        omega = 2 * np.pi * _PAPER_FREQUENCY_HZ
+        charge = c * _PAPER_AMPLITUDE_V / np.sqrt(1.0 + (omega * r * c) ** 2)
+        return float(np.mean(self.alpha_n_per_c)) * charge
 
     @property
     def n_bodies(self) -> int:
@@ -221,6 +307,11 @@ class ChainModel:
         return self.resistance_ohm * self.capacitance_f
 
     @property
+    def total_mass_kg(self) -> float:
+        """The robot's mass (kg), the sum of the node masses."""
+        return float(self.node_mass_kg.sum())
+
+    @property
     def leg_mask(self) -> NDArray[np.bool_]:
         """(n,) True where a node carries a leg."""
         mask = np.zeros(self.n_nodes, dtype=bool)
@@ -231,6 +322,10 @@ class ChainModel:
         """Return a copy with every body's alpha set to ``alpha_n_per_c`` (N/C)."""
         alpha = np.broadcast_to(np.asarray(alpha_n_per_c, dtype=float), (self.n_bodies,))
         return self.replace(alpha_n_per_c=alpha)
+
+    def with_friction_coefficient(self, mu: float) -> ChainModel:
+        """Return a copy with the legs' friction coefficient ``mu`` (``inf``: viscous only)."""
+        return self.replace(friction_coefficient=float(mu))
 
     def replace(self, **changes: Any) -> ChainModel:
         """Return a copy with the named fields changed (arrays are copied read-only)."""

@@ -27,6 +27,10 @@ __all__ = [
     "grip_fraction",
     "leg_friction",
     "leg_friction_slope",
+    "leg_normal_force",
+    "friction_bound",
+    "saturation",
+    "leg_friction_force",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -166,3 +170,65 @@ def leg_friction_slope(
     """d c / d q of :func:`leg_friction` (N s/m per C), same arguments and shape."""
     closed, switch, inv_scale = _switch(model, leg_charge_c, leg_amplitude_v, legs)
     return -closed * ((1 - model.c_open_frac) * 0.5) * (1.0 - switch**2) * inv_scale
+
+
+def leg_normal_force(
+    model: ChainModel,
+    leg_charge_c: FloatArray,
+    leg_amplitude_v: FloatArray,
+    legs: int | slice = slice(None),
+) -> FloatArray:
+    """Normal force of legs on the tube, ``N = leg_weight_n + g grip_force_n`` (N).
+
+    Same arguments and shape as :func:`leg_friction`; ``g`` is the grip fraction, so an open
+    gripper still rests on the tube with its share of the weight and a closed one adds its grip.
+    """
+    assert model.leg_weight_n is not None and model.grip_force_n is not None
+    scale = model.grip_width_frac * model.grip_capacitance_f[legs] * np.asarray(leg_amplitude_v)
+    grip = 0.5 * (1.0 - np.tanh(np.asarray(leg_charge_c) / scale))
+    return model.leg_weight_n[legs] + grip * model.grip_force_n[legs]
+
+
+def friction_bound(
+    model: ChainModel,
+    leg_charge_c: FloatArray,
+    leg_amplitude_v: FloatArray,
+    legs: int | slice = slice(None),
+) -> FloatArray:
+    """The legs' Coulomb bound ``F = mu N`` (N), :func:`leg_normal_force` times mu (inf with
+    ``friction_coefficient = inf``, the viscous limit)."""
+    normal = leg_normal_force(model, leg_charge_c, leg_amplitude_v, legs)
+    if np.isinf(model.friction_coefficient):
+        return np.full_like(normal, np.inf)
+    return model.friction_coefficient * normal
+
+
+def saturation(viscous_force_n: FloatArray, bound_n: FloatArray) -> FloatArray:
+    """``tanh(x) / x`` with ``x = viscous_force / bound``: the regularised Coulomb law's secant.
+
+    ``f = -F tanh(c v / F) = -(c s) v`` with ``s = saturation(c v, F)``: 1 while the viscous
+    force is far inside the bound (the viscous model, exactly when F = inf), ``F / |c v|`` once
+    it would exceed it. Below ``|x| = 1e-4`` the series ``1 - x^2/3`` (error below 1e-17).
+    """
+    x = np.abs(np.asarray(viscous_force_n, dtype=float)) / np.asarray(bound_n, dtype=float)
+    small = x < 1e-4
+    safe = np.where(small, 1.0, x)
+    return np.where(small, 1.0 - x * x / 3.0, np.tanh(safe) / safe)
+
+
+def leg_friction_force(
+    model: ChainModel,
+    leg_charge_c: FloatArray,
+    leg_velocity_m_s: FloatArray,
+    leg_amplitude_v: FloatArray,
+    legs: int | slice = slice(None),
+) -> FloatArray:
+    """The legs' friction force on their nodes, ``-F tanh(c v / F)`` (N), the one friction law.
+
+    ``c`` is :func:`leg_friction` (the viscous grip), ``F`` :func:`friction_bound`; shapes as
+    in :func:`leg_friction`, the velocities broadcast against the charges.
+    """
+    c = leg_friction(model, leg_charge_c, leg_amplitude_v, legs)
+    viscous = c * np.asarray(leg_velocity_m_s)
+    bound = friction_bound(model, leg_charge_c, leg_amplitude_v, legs)
+    return -viscous * saturation(viscous, bound)

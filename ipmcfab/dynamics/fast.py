@@ -26,7 +26,10 @@ the displacements into the mass centre X and internal displacements d,
    by d1(0); in the millisecond layer the friction impulse ``sum_j c_j d1_j(0)`` goes missing
    from the rigid mode, so the outer solution starts from ``M_tot V(0) = -sum_j c_j d1_j(0)``
    (this removed a constant offset of the mass centre that dominated the remaining error).
-4. *Exact-in-the-step integration.* On each step a is held at the mean of its end values and
+4. *Coulomb bound.* The legs' friction is ``f = -F tanh(c v / F)`` (``electrical.py``): the
+   secant ``c s(v)`` is iterated on the leading-order node velocities, and the rest of the
+   model uses the settled coefficients (nothing to do while every ``|c v|`` is far inside F).
+5. *Exact-in-the-step integration.* On each step a is held at the mean of its end values and
    u is linear; that ODE is solved exactly with the phi functions (``phi_k(z)``, z = -a dt)
    for V and for its integral X: second order, stable however fast the legs grip. Two grids
    (h, 2h) and Richardson extrapolation remove the h^2 term (:func:`simulate_fast`).
@@ -47,7 +50,13 @@ from numpy.typing import NDArray
 
 from ipmcfab.dynamics.chain import ChainModel
 from ipmcfab.dynamics.drive import M_S_TO_CM_MIN, MAX_SIMULATION_BYTES
-from ipmcfab.dynamics.electrical import ChargeCoefficients, charge_coefficients, leg_friction
+from ipmcfab.dynamics.electrical import (
+    ChargeCoefficients,
+    charge_coefficients,
+    friction_bound,
+    leg_friction,
+    saturation,
+)
 from ipmcfab.dynamics.statespace import chain_laplacian
 
 __all__ = [
@@ -68,6 +77,9 @@ FloatArray = NDArray[np.float64]
 #: the worst relative speed error is 3e-5 (LBBL) and 1.1e-4 (LBLBL); a single run at 0.05 s
 #: gives 2.6e-4 and 2.1e-4 for a third more work.
 STEPS_PER_PERIOD = 200
+#: Most secant iterations of the legs' Coulomb bound per chunk (each is one rigid-mode solve;
+#: a strongly saturated grip converges in ~10-30, one far inside its bound needs none).
+_MAX_SECANT_ITERATIONS = 60
 #: Gaits simulated at once: small enough for the chunk's arrays to stay in cache.
 GAIT_CHUNK = 512
 
@@ -205,15 +217,45 @@ def _chunk(
     ext_rate = [gain[i] * current(i) for i in range(n_b)]
     shape = internal_displacement_matrix(model)  # d = shape @ e
     friction: list[FloatArray | float] = [float(c) for c in model.node_friction_n_s_per_m]
+    viscous: dict[int, FloatArray] = {}
+    bounds: dict[int, FloatArray] = {}
     for leg, node in enumerate(model.leg_nodes):
-        friction[node] = leg_friction(model, charge(n_b + leg), amplitude_v[:, n_b + leg], leg)
+        q_leg, amp = charge(n_b + leg), amplitude_v[:, n_b + leg]
+        viscous[node] = leg_friction(model, q_leg, amp, leg)
+        bounds[node] = friction_bound(model, q_leg, amp, leg)
+        friction[node] = viscous[node]
     total_mass = float(model.node_mass_kg.sum())
-    a = sum(friction) / total_mass * np.ones_like(ext_rate[0])
-    # h = sum_j c_j d_j' = sum_i cw_i e_i' with cw_i = sum_j c_j shape[j, i].
-    cw = [sum(friction[j] * shape[j, i] for j in range(n)) for i in range(n_b)]
-    u0 = -sum(cw[i] * ext_rate[i] for i in range(n_b)) / total_mass
-    phis = phi_functions(-0.5 * (a[1:] + a[:-1]) * step_s)
-    velocity, _ = _rigid_mode(phis, u0, step_s, "none")
+
+    def rigid(
+        friction: list[FloatArray | float],
+    ) -> tuple[FloatArray, list[FloatArray], FloatArray, tuple[FloatArray, ...], FloatArray]:
+        a = sum(friction) / total_mass * np.ones_like(ext_rate[0])
+        # h = sum_j c_j d_j' = sum_i cw_i e_i' with cw_i = sum_j c_j shape[j, i].
+        cw = [sum(friction[j] * shape[j, i] for j in range(n)) for i in range(n_b)]
+        u0 = -sum(cw[i] * ext_rate[i] for i in range(n_b)) / total_mass
+        phis = phi_functions(-0.5 * (a[1:] + a[:-1]) * step_s)
+        velocity, _ = _rigid_mode(phis, u0, step_s, "none")
+        return a, cw, u0, phis, velocity
+
+    a, cw, u0, phis, velocity = rigid(friction)
+
+    # The legs' Coulomb bound (electrical.leg_friction_force): f = -F tanh(c v / F) is the
+    # secant c s(v) v; iterate the secant on the leading-order node velocities until it
+    # settles. Skipped where every viscous force is far inside its bound (|c v| < 1e-4 F,
+    # where s differs from 1 by < 4e-9): the default robots' forces are ~1e-4 of theirs.
+    def node_force(j: int) -> FloatArray:
+        return viscous[j] * (velocity + sum(shape[j, i] * ext_rate[i] for i in range(n_b)))
+
+    for _ in range(_MAX_SECANT_ITERATIONS):
+        if all(np.all(np.abs(node_force(j)) < 1e-4 * bounds[j]) for j in viscous):
+            break
+        forces = {j: node_force(j) for j in viscous}
+        for j in viscous:
+            friction[j] = viscous[j] * saturation(forces[j], bounds[j])
+        previous = velocity
+        a, cw, u0, phis, velocity = rigid(friction)
+        if np.max(np.abs(velocity - previous)) <= 1e-9 * max(np.max(np.abs(velocity)), 1e-12):
+            break
     # First-order correction (next order in 1/k): the springs also carry the nodes' inertia,
     # friction and damping, K d1 = -(m X'' + c X' + (B + C) d0'); on a chain, body i's spring
     # carries the load summed over nodes 0..i, so e1_i = sum_{j <= i} load_j / k_i.
@@ -256,11 +298,12 @@ def _doubles_per_step(model: ChainModel, trajectories: bool) -> int:
     """float64 values one gait holds per fine time step at the peak of :func:`_chunk`.
 
     Measured with tracemalloc on chains of 1, 2, 6 and 16 bodies (25, 29, 45, 85 values per
-    step without trajectories, about twice that with them), rounded up
+    step without trajectories, about twice that with them), rounded up; the legs' Coulomb
+    bounds add about 3.5 per leg (LBL 32, LBBL 36, LBBBBBBL 52, LBLBLBL 48)
     (``tests/dynamics/test_fast.py`` checks the estimate against a measurement).
     """
-    n_b = model.n_bodies
-    return 24 + 4 * n_b + ((24 + 5 * n_b) if trajectories else 0)
+    n_b, n_l = model.n_bodies, model.n_legs
+    return 24 + 4 * n_b + 4 * n_l + ((24 + 5 * n_b) if trajectories else 0)
 
 
 def _n_steps(

@@ -2,7 +2,8 @@
 
 States ``y = [p (n), x (n), q (n_a)]``: node momenta and displacements of Eq. 6 and the charge
 of every actuator's RC circuit (Eq. 1), so nothing is reduced or eliminated. The right-hand side
-is Eq. 6 with the leg frictions switched by the legs' charges, and its exact Jacobian is handed
+is Eq. 6 with the leg frictions switched by the legs' charges and bounded by their Coulomb
+limit (``electrical.leg_friction_force``), and its exact Jacobian is handed
 to scipy's Radau (implicit Runge-Kutta, order 5), which the sub-millisecond spring/damper modes
 against the 20 s gait period make necessary.
 """
@@ -22,7 +23,12 @@ from ipmcfab.dynamics.drive import (
     DEFAULT_FREQUENCY_HZ,
     M_S_TO_CM_MIN,
 )
-from ipmcfab.dynamics.electrical import leg_friction, leg_friction_slope
+from ipmcfab.dynamics.electrical import (
+    friction_bound,
+    leg_friction,
+    leg_friction_slope,
+    saturation,
+)
 from ipmcfab.dynamics.statespace import chain_laplacian, force_incidence
 from ipmcfab.errors import IpmcfabError
 
@@ -72,11 +78,36 @@ class _Rhs:
         self._legs = np.array(model.leg_nodes, dtype=int)
         self._leg_amplitude_v = amplitude_v[model.n_bodies :]
 
-    def frictions(self, q_leg: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Node frictions (n,) and their derivative with respect to each leg's charge (n_l,)."""
-        c = self.model.node_friction_n_s_per_m.copy()
-        c[self._legs] = leg_friction(self.model, q_leg, self._leg_amplitude_v)
-        return c, leg_friction_slope(self.model, q_leg, self._leg_amplitude_v)
+    def frictions(
+        self, q_leg: FloatArray, v: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """The node friction forces' secant coefficients (n,), their slopes d f / d v (n,) and
+        the legs' d f / d q (n_l,), for ``f = F tanh(c v / F)`` on the legs (viscous elsewhere).
+        """
+        m = self.model
+        legs = self._legs
+        amp = self._leg_amplitude_v
+        c = m.node_friction_n_s_per_m.copy()
+        slope_v = m.node_friction_n_s_per_m.copy()
+        c_leg = leg_friction(m, q_leg, amp)
+        dc_dq = leg_friction_slope(m, q_leg, amp)
+        bound = friction_bound(m, q_leg, amp)
+        v_leg = v[legs]
+        viscous = c_leg * v_leg
+        c[legs] = c_leg * saturation(viscous, bound)
+        if np.all(np.isinf(bound)):
+            slope_v[legs] = c_leg
+            return c, slope_v, dc_dq * v_leg
+        x = viscous / bound
+        sech2 = 1.0 - np.tanh(x) ** 2
+        slope_v[legs] = c_leg * sech2
+        # dF/dq: mu grip_force dg/dq, with g = (1 - tanh(q / s)) / 2.
+        scale = m.grip_width_frac * m.grip_capacitance_f * amp
+        assert m.grip_force_n is not None
+        dg_dq = -0.5 * (1.0 - np.tanh(q_leg / scale) ** 2) / scale
+        d_bound = m.friction_coefficient * m.grip_force_n * dg_dq
+        df_dq = dc_dq * v_leg * sech2 + d_bound * (np.tanh(x) - x * sech2)
+        return c, slope_v, df_dq
 
     def __call__(self, t: float, y: FloatArray) -> FloatArray:
         m = self.model
@@ -84,7 +115,7 @@ class _Rhs:
         p, x, q = y[:n], y[n : 2 * n], y[2 * n :]
         v = p / m.node_mass_kg
         drive = self.amplitude_v * np.sin(self.omega_rad_s * t + self.phases_rad)
-        c, _ = self.frictions(q[n_b:])
+        c, _, _ = self.frictions(q[n_b:], v)
         dp = -(self._damping @ v) - c * v - self._stiffness @ x + self._b1_alpha @ q[:n_b]
         dq = (drive - q / m.capacitance_f) / m.resistance_ohm
         return np.concatenate([dp, v, dq])
@@ -95,13 +126,13 @@ class _Rhs:
         n, n_b, n_a = m.n_nodes, m.n_bodies, m.n_actuators
         p, q = y[:n], y[2 * n :]
         inv_m = 1.0 / m.node_mass_kg
-        c, dc = self.frictions(q[n_b:])
+        _, slope_v, df_dq = self.frictions(q[n_b:], p * inv_m)
         jac = np.zeros((2 * n + n_a, 2 * n + n_a))
-        jac[:n, :n] = -(self._damping + np.diag(c)) * inv_m[None, :]
+        jac[:n, :n] = -(self._damping + np.diag(slope_v)) * inv_m[None, :]
         jac[:n, n : 2 * n] = -self._stiffness
         jac[:n, 2 * n : 2 * n + n_b] = self._b1_alpha
         legs = self._legs
-        jac[legs, 2 * n + n_b + np.arange(m.n_legs)] = -dc * p[legs] * inv_m[legs]
+        jac[legs, 2 * n + n_b + np.arange(m.n_legs)] = -df_dq
         jac[n : 2 * n, :n] = np.diag(inv_m)
         idx = 2 * n + np.arange(n_a)
         jac[idx, idx] = -1.0 / m.time_constant_s

@@ -245,7 +245,9 @@ def calibrate_alpha(
 ) -> float:
     """Recompute alpha (N/C) so that the paper's LBBL gait gives 2.9 cm/min (``calibration.py``).
 
-    The model is linear in alpha, so one run at alpha = 1 N/C gives it.
+    The viscous model is linear in alpha, so one run at alpha = 1 N/C gives it; the legs'
+    Coulomb bound (which does not scale with alpha) makes it very slightly nonlinear, so the
+    estimate is corrected once by a run at it (the correction is ~1e-6 for the paper's robot).
 
     Args:
         rtol: the reference solver's relative tolerance.
@@ -253,10 +255,13 @@ def calibrate_alpha(
     """
     if method not in ("fast", "reference"):
         raise SpecError(f"method must be 'fast' or 'reference', got {method!r}", field="method")
-    model = model_for_robot("LBBL", alpha_n_per_c=1.0)
     phases = np.array(PAPER_LBBL_PHASES_DEG)
-    if method == "reference":
-        unit_speed = simulate_reference(model, phases, rtol=rtol).speed_cm_min
-    else:
-        unit_speed = float(simulate_speeds(model, phases)[0])
-    return PAPER_SPEED_CM_MIN / unit_speed
+
+    def speed(alpha: float) -> float:
+        model = model_for_robot("LBBL", alpha_n_per_c=alpha)
+        if method == "reference":
+            return simulate_reference(model, phases, rtol=rtol).speed_cm_min
+        return float(simulate_speeds(model, phases)[0])
+
+    first = PAPER_SPEED_CM_MIN / speed(1.0)
+    return first * PAPER_SPEED_CM_MIN / speed(first)

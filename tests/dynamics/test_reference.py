@@ -30,8 +30,9 @@ def test_jacobian_matches_finite_differences() -> None:
 
 def test_matches_the_exact_solution_when_friction_is_constant() -> None:
     """With c_open_frac = 1 the legs never switch and the model is linear time-invariant:
-    its exact solution is one matrix exponential of the system augmented with the drive."""
-    model = model_for_robot("LBBL").replace(c_open_frac=1.0)
+    its exact solution is one matrix exponential of the system augmented with the drive. That
+    holds in the viscous limit (no Coulomb bound, friction_coefficient = inf)."""
+    model = model_for_robot("LBBL").replace(c_open_frac=1.0, friction_coefficient=np.inf)
     phases = np.deg2rad([0.0, 40.0, 270.0, 90.0])
     amp, f, duration = 3.0, 0.05, 60.0
     n, n_b, n_a = model.n_nodes, model.n_bodies, model.n_actuators
