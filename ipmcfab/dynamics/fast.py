@@ -176,6 +176,9 @@ def _rigid_mode(
     return velocity, position
 
 
+_Phis = tuple[FloatArray, FloatArray, FloatArray, FloatArray]
+
+
 @dataclass(frozen=True)
 class _Chunk:
     """Speeds (g,) of one chunk; positions (g, n_t, n) and charges (g, n_t, n_a) if kept."""
@@ -228,7 +231,7 @@ def _chunk(
 
     def rigid(
         friction: list[FloatArray | float],
-    ) -> tuple[FloatArray, list[FloatArray], FloatArray, tuple[FloatArray, ...], FloatArray]:
+    ) -> tuple[FloatArray, list[FloatArray], FloatArray, _Phis, FloatArray]:
         a = sum(friction) / total_mass * np.ones_like(ext_rate[0])
         # h = sum_j c_j d_j' = sum_i cw_i e_i' with cw_i = sum_j c_j shape[j, i].
         cw = [sum(friction[j] * shape[j, i] for j in range(n)) for i in range(n_b)]
