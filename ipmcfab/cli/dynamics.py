@@ -85,11 +85,27 @@ def simulate(
     plot: Path | None = typer.Option(
         None, "--plot", help="Write rear/central/front positions over time to this PNG."
     ),
+    calibration: Path | None = typer.Option(
+        None,
+        "--calibration",
+        help="Calibration file of 'ipmcfab calibrate': estimate the robot's parts with it "
+        "(alpha from its coupling).",
+    ),
+    band: bool = typer.Option(
+        False,
+        "--band",
+        help="Also the 5-95 % speed band from the constants' uncertainty (estimated robots).",
+    ),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
-    """Simulate a gait from rest and print the crawling speed (cm/min)."""
+    """Simulate a gait from rest and print the crawling speed (cm/min).
+
+    A last line says whether the design crawls at all on a real tube: the Coulomb balance of
+    its legs' grip, weight and the bodies' force (it will slip, it will stall, or it crawls).
+    """
     from ipmcfab.dynamics import load_robot, simulate_speeds
     from ipmcfab.dynamics import simulate as run_simulation
+    from ipmcfab.dynamics.grip import grip_check
     from ipmcfab.dynamics.plot import plot_trajectory
 
     if method not in ("fast", "reference"):
@@ -101,8 +117,13 @@ def simulate(
         frequency_hz,
         duration_s,
     )
-    loaded = load_robot(robot)
+    loaded = load_robot(robot, calibration=calibration)
     model = loaded.model
+    speed_band = None
+    if band:
+        from ipmcfab.dynamics.speed_band import speed_band as run_band
+
+        speed_band = run_band(loaded, phase_list, drive)
     if plot is not None or method == "reference":
         trajectory = run_simulation(model, phase_list, drive, method=method)  # type: ignore[arg-type]
         speed = trajectory.speed_cm_min
@@ -110,7 +131,8 @@ def simulate(
             plot_trajectory(trajectory, plot, title=f"{loaded.name}: {speed:.3f} cm/min")
     else:
         speed = float(simulate_speeds(model, [phase_list], drive)[0])
-    _report_simulation(loaded, drive, phase_list, method, speed, plot, as_json)
+    grip = grip_check(model, drive)
+    _report_simulation(loaded, drive, phase_list, method, speed, plot, as_json, grip, speed_band)
 
 
 def _report_simulation(
@@ -121,8 +143,10 @@ def _report_simulation(
     speed: float,
     plot: Path | None,
     as_json: bool,
+    grip: Any,
+    speed_band: Any,
 ) -> None:
-    """Print what ``simulate`` ran and the speed, as text or one JSON object."""
+    """Print what ``simulate`` ran, the speed (and its band), and the grip's verdict."""
     from ipmcfab.dynamics.chain import actuator_names
 
     model = loaded.model
@@ -141,20 +165,34 @@ def _report_simulation(
                 "duration_s": drive.duration_s,
                 "method": method,
                 "speed_cm_min": speed,
+                "speed_band": None if speed_band is None else speed_band.as_dict(),
+                "calibration": loaded.calibration,
+                "grip": grip.as_dict(),
                 "plot": str(plot) if plot is not None else None,
             }
         )
         return
     gait = ", ".join(f"{n} {p:g}" for n, p in zip(names, phase_list, strict=True))
     amp_text = f"{amplitude:g} V" if isinstance(amplitude, float) else f"{list(amplitude)} V"
+    calibrated = ", calibrated" if loaded.calibration else ""
     typer.echo(
-        f"robot {loaded.name} ({model.chain}, {loaded.parameters} parameters, "
+        f"robot {loaded.name} ({model.chain}, {loaded.parameters} parameters{calibrated}, "
         f"alpha {model.alpha_n_per_c[0]:.4g} N/C)"
     )
+    if loaded.calibration:
+        typer.echo(loaded.calibration)
     typer.echo(
         f"gait (deg): {gait}; {amp_text} at {drive.frequency_hz:g} Hz for {drive.duration_s:g} s"
     )
-    typer.echo(f"speed: {speed:.3f} cm/min ({method} simulator)")
+    viscous = "" if grip.verdict == "crawls" else "; the chain's friction cannot stall: see grip"
+    typer.echo(f"speed: {speed:.3f} cm/min ({method} simulator{viscous})")
+    if speed_band is not None:
+        typer.echo(
+            f"  5-95 %: {speed_band.low:.3f}-{speed_band.high:.3f} cm/min (median "
+            f"{speed_band.median:.3f}; {speed_band.n_draws} draws of the constants, fast "
+            f"simulator; the Coulomb balance crawls in {100 * speed_band.crawl_fraction:.0f} % of them)"
+        )
+    typer.echo(grip.message)
     if plot is not None:
         typer.echo(f"plot: {plot}")
 

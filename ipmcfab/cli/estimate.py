@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import typer
 
@@ -58,8 +59,15 @@ def estimate(
         source, tuple(set_), material, None if leg.lower() == "none" else leg, calibration
     )
     has_alpha = any(r.alpha_n_per_c is not None for r in report.rows)
+    grip = _grip(report)
     if as_json:
-        print_json({**report.as_dict(), "dynamics_alpha_n_per_c": DYNAMICS_ALPHA_N_PER_C})
+        print_json(
+            {
+                **report.as_dict(),
+                "dynamics_alpha_n_per_c": DYNAMICS_ALPHA_N_PER_C,
+                "grip": None if grip is None else grip.as_dict(),
+            }
+        )
         return
     typer.echo(format_parameter_table(report.rows))
     if report.calibration:
@@ -69,3 +77,16 @@ def estimate(
             f"alpha beside the dynamics' {DYNAMICS_ALPHA_N_PER_C:.3g} N/C (fitted to the paper's "
             "2.9 cm/min with Table 1's parameters, ipmcfab.dynamics.CALIBRATED_ALPHA)"
         )
+    if grip is not None:
+        typer.echo(f"{grip.message} [with the estimated alpha, at 3 V and 0.05 Hz]")
+
+
+def _grip(report: Any) -> Any:
+    """The Coulomb balance of an estimated robot with its own estimated alpha (None for a
+    part): whether it crawls at all, at the paper's drive (``ipmcfab.dynamics.grip``)."""
+    if report.parameters is None or report.parts[0].alpha_n_per_c is None:
+        return None
+    from ipmcfab.dynamics.chain import chain_model
+    from ipmcfab.dynamics.grip import grip_check
+
+    return grip_check(chain_model(report.parameters, report.parts[0].alpha_n_per_c))

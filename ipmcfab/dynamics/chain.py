@@ -46,7 +46,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -58,10 +58,15 @@ from ipmcfab.errors import SpecError
 from ipmcfab.parameters import RobotParameters, measured_parameters
 from ipmcfab.specs.robot import RobotSpec, validate_chain
 
+if TYPE_CHECKING:
+    from ipmcfab.estimate.calibration_file import Calibration
+    from ipmcfab.estimate.robot import RobotEstimate
+
 __all__ = [
     "ChainModel",
     "chain_model",
     "model_for_robot",
+    "estimated_model",
     "actuator_names",
     "validate_chain",
     "check_chain_length",
@@ -321,7 +326,10 @@ class ChainModel:
     def with_alpha(self, alpha_n_per_c: float | FloatArray) -> ChainModel:
         """Return a copy with every body's alpha set to ``alpha_n_per_c`` (N/C)."""
         alpha = np.broadcast_to(np.asarray(alpha_n_per_c, dtype=float), (self.n_bodies,))
-        return self.replace(alpha_n_per_c=alpha)
+        # The grippers' force per charge is the bodies' (module docstring): it follows alpha.
+        assert self.grip_force_n is not None
+        grip = self.grip_force_n * float(np.mean(alpha) / np.mean(self.alpha_n_per_c))
+        return self.replace(alpha_n_per_c=alpha, grip_force_n=grip)
 
     def with_friction_coefficient(self, mu: float) -> ChainModel:
         """Return a copy with the legs' friction coefficient ``mu`` (``inf``: viscous only)."""
@@ -392,24 +400,55 @@ def model_for_robot(
     robot_spec: RobotSpec | str,
     spec_path: str | Path | None = None,
     alpha_n_per_c: float = CALIBRATED_ALPHA,
+    calibration: str | Path | Calibration | None = None,
 ) -> ChainModel:
     """The chain model of a robot spec (or of a bare chain string such as ``"LBBL"``).
 
     ``parameters = "measured"`` takes Table 1 (``measured_parameters``), with the spec's
     ``body_actuators`` / ``leg_actuators`` if given; ``parameters = "estimate"`` asks
-    ``ipmcfab.estimate.robot_parameters(spec, spec_path)`` for parameters estimated from the
+    ``ipmcfab.estimate.estimate_robot(spec, spec_path)`` for parameters estimated from the
     printed parts (dynamics itself never looks at geometry).
+
+    ``calibration`` (a file of ``ipmcfab calibrate`` or a loaded one) means the estimate: the
+    robot's parts are estimated with the calibrated constants, whatever the spec's
+    ``parameters`` say (Table 1 has nothing to calibrate), and alpha is then the estimate's
+    own, from the calibration's coupling, so alpha and C come from the same constants
+    (science-review §1.5) instead of the alpha fitted with Table 1's C.
     """
     if isinstance(robot_spec, str):
-        params = measured_parameters(check_chain_length(validate_chain(robot_spec)))
-        return chain_model(params, alpha_n_per_c)
+        chain = check_chain_length(validate_chain(robot_spec))
+        if calibration is None:
+            return chain_model(measured_parameters(chain), alpha_n_per_c)
+        robot_spec = RobotSpec(kind="robot", name=chain.lower(), chain=chain)
     chain = check_chain_length(validate_chain(robot_spec.chain))
-    if robot_spec.parameters == "measured":
+    if robot_spec.parameters == "measured" and calibration is None:
         params = measured_parameters(chain, robot_spec.body_actuators, robot_spec.leg_actuators)
-    else:
-        # Estimated parameters come from the printed parts' geometry: only this branch loads
-        # the estimators (and the geometry package), so a measured robot never does.
-        from ipmcfab.estimate.robot import robot_parameters
+        return chain_model(params, alpha_n_per_c)
+    return estimated_model(robot_spec, spec_path, alpha_n_per_c, calibration)[0]
 
-        params = robot_parameters(robot_spec, spec_path)
-    return chain_model(params, alpha_n_per_c)
+
+def estimated_model(
+    robot_spec: RobotSpec,
+    spec_path: str | Path | None = None,
+    alpha_n_per_c: float = CALIBRATED_ALPHA,
+    calibration: str | Path | Calibration | None = None,
+) -> tuple[ChainModel, RobotEstimate]:
+    """The chain model of a robot estimated from its parts, and that estimate.
+
+    alpha is ``alpha_n_per_c`` without a calibration, the estimate's own with one (see
+    :func:`model_for_robot`).
+    """
+    # Estimated parameters come from the printed parts' geometry: only this function loads
+    # the estimators (and the geometry package), so a measured robot never does.
+    from ipmcfab.estimate.calibration_file import load_calibration
+    from ipmcfab.estimate.robot import estimate_robot
+
+    if isinstance(calibration, str | Path):
+        calibration = load_calibration(calibration)
+    estimate = estimate_robot(robot_spec, spec_path, calibration=calibration)
+    if calibration is None:
+        return chain_model(estimate.parameters, alpha_n_per_c), estimate
+    alpha = estimate.body.alpha_n_per_c
+    if alpha is None:  # estimate_robot refuses a body that is not a linear actuator
+        raise SpecError(f"body {robot_spec.body!r} has no alpha", field="body")
+    return chain_model(estimate.parameters, alpha), estimate

@@ -28,12 +28,17 @@ __all__ = [
     "leg_friction",
     "leg_friction_slope",
     "leg_normal_force",
+    "GRIP_REFERENCE_V",
     "friction_bound",
     "saturation",
     "leg_friction_force",
 ]
 
 FloatArray = NDArray[np.float64]
+
+#: The drive amplitude ``ChainModel.grip_force_n`` holds at (the paper's 3 V); a leg driven at
+#: A grips with ``A / 3 V`` of it (the blocked force is linear in the charge).
+GRIP_REFERENCE_V = 3.0
 
 
 @dataclass(frozen=True)
@@ -178,15 +183,18 @@ def leg_normal_force(
     leg_amplitude_v: FloatArray,
     legs: int | slice = slice(None),
 ) -> FloatArray:
-    """Normal force of legs on the tube, ``N = leg_weight_n + g grip_force_n`` (N).
+    """Normal force of legs on the tube, ``N = leg_weight_n + g grip_force_n A / 3 V`` (N).
 
     Same arguments and shape as :func:`leg_friction`; ``g`` is the grip fraction, so an open
     gripper still rests on the tube with its share of the weight and a closed one adds its grip.
     """
     assert model.leg_weight_n is not None and model.grip_force_n is not None
-    scale = model.grip_width_frac * model.grip_capacitance_f[legs] * np.asarray(leg_amplitude_v)
+    amplitude = np.asarray(leg_amplitude_v)
+    scale = model.grip_width_frac * model.grip_capacitance_f[legs] * amplitude
     grip = 0.5 * (1.0 - np.tanh(np.asarray(leg_charge_c) / scale))
-    return model.leg_weight_n[legs] + grip * model.grip_force_n[legs]
+    # grip_force_n holds at the paper's 3 V; the blocked force is linear in the drive.
+    grip_force = model.grip_force_n[legs] * (amplitude / GRIP_REFERENCE_V)
+    return model.leg_weight_n[legs] + grip * grip_force
 
 
 def friction_bound(

@@ -80,6 +80,8 @@ STEPS_PER_PERIOD = 200
 #: Most secant iterations of the legs' Coulomb bound per chunk (each is one rigid-mode solve;
 #: a strongly saturated grip converges in ~10-30, one far inside its bound needs none).
 _MAX_SECANT_ITERATIONS = 60
+#: Below this |c v| / F everywhere the bound is not iterated (see ``_chunk``).
+_SECANT_SKIP = 3e-3
 #: Gaits simulated at once: small enough for the chunk's arrays to stay in cache.
 GAIT_CHUNK = 512
 
@@ -244,13 +246,14 @@ def _chunk(
 
     # The legs' Coulomb bound (electrical.leg_friction_force): f = -F tanh(c v / F) is the
     # secant c s(v) v; iterate the secant on the leading-order node velocities until it
-    # settles. Skipped where every viscous force is far inside its bound (|c v| < 1e-4 F,
-    # where s differs from 1 by < 4e-9): the default robots' forces are ~1e-4 of theirs.
+    # settles. Skipped where every viscous force is far inside its bound (|c v| < 3e-3 F,
+    # where s differs from 1 by < 3e-6, far below this simulator's ~1e-4 error): the
+    # default robots' forces peak near 1e-3 of theirs.
     def node_force(j: int) -> FloatArray:
         return viscous[j] * (velocity + sum(shape[j, i] * ext_rate[i] for i in range(n_b)))
 
     for _ in range(_MAX_SECANT_ITERATIONS):
-        if all(np.all(np.abs(node_force(j)) < 1e-4 * bounds[j]) for j in viscous):
+        if all(np.all(np.abs(node_force(j)) < _SECANT_SKIP * bounds[j]) for j in viscous):
             break
         forces = {j: node_force(j) for j in viscous}
         for j in viscous:

@@ -24,6 +24,7 @@ from ipmcfab.dynamics.drive import (
     M_S_TO_CM_MIN,
 )
 from ipmcfab.dynamics.electrical import (
+    GRIP_REFERENCE_V,
     friction_bound,
     leg_friction,
     leg_friction_slope,
@@ -105,7 +106,7 @@ class _Rhs:
         scale = m.grip_width_frac * m.grip_capacitance_f * amp
         assert m.grip_force_n is not None
         dg_dq = -0.5 * (1.0 - np.tanh(q_leg / scale) ** 2) / scale
-        d_bound = m.friction_coefficient * m.grip_force_n * dg_dq
+        d_bound = m.friction_coefficient * m.grip_force_n * (amp / GRIP_REFERENCE_V) * dg_dq
         df_dq = dc_dq * v_leg * sech2 + d_bound * (np.tanh(x) - x * sech2)
         return c, slope_v, df_dq
 

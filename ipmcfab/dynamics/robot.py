@@ -9,12 +9,14 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from ipmcfab.dynamics.calibration import CALIBRATED_ALPHA
 from ipmcfab.dynamics.chain import (
     ChainModel,
     actuator_names,
     check_chain_length,
+    estimated_model,
     model_for_robot,
     validate_chain,
 )
@@ -37,17 +39,24 @@ class LoadedRobot:
         model: its chain model.
         spec: the robot spec (a bare chain gets a minimal one, measured parameters).
         spec_path: the spec file it came from, None for a bare chain.
+        calibration: the provenance line of the calibration its parts were estimated with,
+            or "" (none).
+        estimate: the ``ipmcfab.estimate.RobotEstimate`` its parameters came from, None for
+            measured parameters.
     """
 
     name: str
     model: ChainModel
     spec: RobotSpec
     spec_path: Path | None
+    calibration: str = ""
+    estimate: Any = None
 
     @property
     def parameters(self) -> str:
-        """``"measured"`` (Table 1) or ``"estimate"`` (from the printed parts)."""
-        return self.spec.parameters
+        """``"measured"`` (Table 1) or ``"estimate"`` (from the printed parts; always with a
+        calibration)."""
+        return "estimate" if self.calibration else self.spec.parameters
 
     @property
     def actuators(self) -> tuple[str, ...]:
@@ -92,17 +101,34 @@ def robot_spec(robot: str) -> tuple[RobotSpec, Path | None]:
     return load_spec(RobotSpec, path), path
 
 
-def load_robot(robot: str, alpha_n_per_c: float = CALIBRATED_ALPHA) -> LoadedRobot:
+def load_robot(
+    robot: str,
+    alpha_n_per_c: float = CALIBRATED_ALPHA,
+    calibration: str | Path | None = None,
+) -> LoadedRobot:
     """Load ``robot``: a robot spec file, a preset name (``crawler-lbbl``) or a chain (``LBBL``).
 
     A bare chain uses the measured Table 1 parameters with the paper's actuator choice.
+    ``calibration``: a file of ``ipmcfab calibrate``; the robot's parts are then estimated
+    with its constants, alpha from its coupling (``chain.model_for_robot``).
 
     Raises:
-        SpecError: not a robot spec, an invalid spec, or an invalid chain.
+        SpecError: not a robot spec, an invalid spec, an invalid chain, or a missing or
+            malformed calibration file (field ``calibration``).
     """
     spec, path = robot_spec(robot)
-    if path is None:
-        model = model_for_robot(spec.chain, alpha_n_per_c=alpha_n_per_c)
-        return LoadedRobot(spec.chain, model, spec, None)
-    model = model_for_robot(spec, path, alpha_n_per_c=alpha_n_per_c)
-    return LoadedRobot(spec.name, model, spec, path)
+    loaded = None
+    provenance = ""
+    if calibration is not None:
+        from ipmcfab.estimate.calibration_file import load_calibration
+
+        loaded = load_calibration(calibration)
+        provenance = loaded.provenance
+    name = spec.chain if path is None else spec.name
+    if path is None and loaded is None:
+        return LoadedRobot(name, model_for_robot(spec.chain, alpha_n_per_c), spec, None)
+    if spec.parameters == "measured" and loaded is None:
+        model = model_for_robot(spec, path, alpha_n_per_c=alpha_n_per_c)
+        return LoadedRobot(name, model, spec, path)
+    model, estimate = estimated_model(spec, path, alpha_n_per_c, loaded)
+    return LoadedRobot(name, model, spec, path, provenance, estimate)

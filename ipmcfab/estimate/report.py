@@ -22,6 +22,7 @@ from ipmcfab.estimate.part_estimate import PartEstimate, estimate_part
 from ipmcfab.estimate.robot import estimate_robot, part_material, resolve_part_ref
 from ipmcfab.estimate.table import ParameterRow, parameter_table, part_samples, rows_from_part
 from ipmcfab.geometry.part import Part
+from ipmcfab.parameters import RobotParameters
 from ipmcfab.resources import find_preset
 from ipmcfab.specs.base import load_toml
 
@@ -36,6 +37,7 @@ class EstimateReport:
     """What ``ipmcfab estimate`` prints: the estimated parts and a Table-1-like table.
 
     constants : the constants each part was estimated with (same order as ``parts``).
+    parameters : a robot's chain parameters from the estimate (None for a part).
     """
 
     input: str
@@ -43,6 +45,7 @@ class EstimateReport:
     parts: tuple[PartEstimate, ...]
     rows: tuple[ParameterRow, ...]
     constants: tuple[ElectromechanicalConstants, ...] = ()
+    parameters: RobotParameters | None = None
 
     @property
     def calibration(self) -> str:
@@ -112,6 +115,7 @@ def estimate_input(
             (est.body, est.leg),
             rows,
             (est.body_constants, est.leg_constants),
+            est.parameters,
         )
     part = _load_part(name_or_path, overrides)
     constants = load_constants(material or part_material(part), (), calibration)

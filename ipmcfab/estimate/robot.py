@@ -38,6 +38,7 @@ __all__ = [
     "robot_parameters",
     "part_material",
     "resolve_part_ref",
+    "robot_parameter_draws",
 ]
 
 DEFAULT_MATERIAL = "xr-resin"
@@ -185,3 +186,43 @@ def robot_parameters(
     if chosen == "estimate":
         return estimate_robot(robot, spec_path, calibration=calibration).parameters
     raise SpecError(f"parameters: unknown source {chosen!r}: use 'measured' or 'estimate'")
+
+
+def robot_parameter_draws(
+    estimate: RobotEstimate, n: int, seed: int = 0
+) -> list[tuple[RobotParameters, list[float]]]:
+    """``n`` draws of the robot's chain parameters (and each body's alpha, N/C) from the
+    uncertainty of the constants (``ipmcfab.estimate.bands``: a calibration's covariance, else
+    the material's ranges); the same seed gives the same draws, and both parts of one material
+    are drawn together.
+    """
+    from ipmcfab.estimate.bands import (
+        body_row_samples,
+        draw_constants,
+        evaluate_part,
+        leg_row_samples,
+        part_terms,
+        robot_parameters_from_rows,
+    )
+
+    chain = estimate.parameters.chain
+    body = evaluate_part(
+        part_terms(estimate.body, estimate.body_constants),
+        draw_constants(estimate.body_constants, n, seed),
+    )
+    leg = evaluate_part(
+        part_terms(estimate.leg, estimate.leg_constants),
+        draw_constants(estimate.leg_constants, n, seed),
+    )
+    bodies = tuple(
+        body_row_samples(body, leg if end else None, share, leg)
+        for end, share in body_placements(chain)
+    )
+    legs = tuple(leg_row_samples(leg) for _ in range(chain.count("L")))
+    out = []
+    for i in range(n):
+        params, alpha = robot_parameters_from_rows(
+            chain, bodies, legs, i, f"{estimate.parameters.source} (draw {i})"
+        )
+        out.append((params, [float(a) for a in alpha]))
+    return out

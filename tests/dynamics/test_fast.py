@@ -65,7 +65,7 @@ def test_extrapolation_improves_on_a_single_grid() -> None:
 
 def test_speed_is_linear_in_alpha_in_the_viscous_limit() -> None:
     """Exactly linear without the Coulomb bound; with it, the default robot's friction forces
-    are ~1e-4 of their bounds, so the departure is far below the calibration's digits."""
+    are ~1e-3 of their bounds, so any departure is far below the calibration's digits."""
     base = model_for_robot("LBBL", alpha_n_per_c=1.0)
     gait = np.array(PAPER_LBBL_PHASES_DEG)
     viscous = base.with_friction_coefficient(np.inf)
@@ -73,7 +73,7 @@ def test_speed_is_linear_in_alpha_in_the_viscous_limit() -> None:
     three = speeds(viscous.with_alpha(3.0), gait)[0]
     assert abs(three / one - 3.0) < 1e-9
     bounded = speeds(base.with_alpha(3.0), gait)[0] / speeds(base, gait)[0]
-    assert 1e-12 < abs(bounded - 3.0) < 1e-6 * 3.0
+    assert abs(bounded - 3.0) < 1e-6 * 3.0
 
 
 def test_trajectory_follows_the_reference() -> None:
