@@ -190,7 +190,8 @@ def _report_simulation(
         typer.echo(
             f"  5-95 %: {speed_band.low:.3f}-{speed_band.high:.3f} cm/min (median "
             f"{speed_band.median:.3f}; {speed_band.n_draws} draws of the constants, fast "
-            f"simulator; the Coulomb balance crawls in {100 * speed_band.crawl_fraction:.0f} % of them)"
+            f"simulator; the Coulomb balance crawls in "
+            f"{100 * speed_band.crawl_fraction:.0f} % of them)"
         )
     typer.echo(grip.message)
     if plot is not None:
