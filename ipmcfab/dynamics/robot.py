@@ -126,7 +126,8 @@ def load_robot(
         provenance = loaded.provenance
     name = spec.chain if path is None else spec.name
     if path is None and loaded is None:
-        return LoadedRobot(name, model_for_robot(spec.chain, alpha_n_per_c), spec, None)
+        model = model_for_robot(spec.chain, alpha_n_per_c=alpha_n_per_c)
+        return LoadedRobot(name, model, spec, None)
     if spec.parameters == "measured" and loaded is None:
         model = model_for_robot(spec, path, alpha_n_per_c=alpha_n_per_c)
         return LoadedRobot(name, model, spec, path)
