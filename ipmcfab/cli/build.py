@@ -115,6 +115,9 @@ def build_command(
         DEFAULT_EVALUATIONS, "--evaluations", help="Model evaluations of the gait optimisation."
     ),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bars."),
+    calibration: Path | None = typer.Option(
+        None, "--calibration", help="Calibration of 'ipmcfab calibrate' for the robot's estimate."
+    ),
 ) -> None:
     """Build every part's files, G-code and protocol, the robot's gait, and a report."""
     from ipmcfab.workflow import build
@@ -123,6 +126,8 @@ def build_command(
         raise OptimizerError(f"--evaluations must be >= 1, got {evaluations}")
     start = time.perf_counter()
     with _stage_bars(not quiet) as progress:
-        result = build(source, out_dir, seed, progress, evaluations=evaluations)
+        result = build(
+            source, out_dir, seed, progress, evaluations=evaluations, calibration=calibration
+        )
     for line in summary_lines(result, time.perf_counter() - start):
         typer.echo(line)

@@ -31,6 +31,9 @@ def optimize(
     plant: bool = typer.Option(False, "--plant", help="Optimise the simulated robot (stiction)."),
     json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
     plot: Path | None = typer.Option(None, help="Write a convergence plot (PNG)."),
+    calibration: Path | None = typer.Option(
+        None, "--calibration", help="Calibration of 'ipmcfab calibrate' to estimate the parts with."
+    ),
 ) -> None:
     """Learn a gait: print the best phases (deg) and the speed (cm/min)."""
     from ipmcfab.dynamics import load_robot
@@ -40,7 +43,7 @@ def optimize(
         fail(f"--plot {plot}: the plot is a PNG; give a file name ending in .png")
     snr = parse_snr(noise_snr)
     check_options(method, target, evaluations, snr, plant)
-    rob = load_robot(robot)
+    rob = load_robot(robot, calibration=calibration)
     from ipmcfab.learning.threads import one_blas_thread
 
     with one_blas_thread(), progress_bar("optimising", enabled=not json_out) as progress:

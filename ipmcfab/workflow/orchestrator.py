@@ -32,7 +32,7 @@ from ipmcfab.workflow.parts import (
     write_file,
 )
 from ipmcfab.workflow.report import report_blocks, summary_document
-from ipmcfab.workflow.results import BuildResult, PartBuild, RobotBuild
+from ipmcfab.workflow.results import BuildResult, CalibrationRecord, PartBuild, RobotBuild
 from ipmcfab.workflow.robot import (
     DEFAULT_EVALUATIONS,
     ROBOT_FOLDER,
@@ -105,6 +105,19 @@ def _resolve(source: str | Path) -> tuple[str, Path | None]:
     return text, find_preset(text)
 
 
+def _calibration_record(calibration: str | Path | None) -> CalibrationRecord | None:
+    """Read (and so check) the calibration before anything is built; None without one."""
+    if calibration is None:
+        return None
+    import hashlib
+
+    from ipmcfab.estimate.calibration_file import load_calibration
+
+    loaded = load_calibration(calibration)
+    digest = hashlib.sha256(Path(calibration).read_bytes()).hexdigest()
+    return CalibrationRecord(str(calibration), digest, loaded.provenance)
+
+
 def stage_names(loaded_parts: list[str], robot: bool) -> list[str]:
     """Progress labels of the stages, in order, for parts named ``loaded_parts``."""
     names = ["geometry"]
@@ -174,8 +187,10 @@ def _robot_build(
     seed: int,
     evaluations: int,
     progress: ProgressCallback | None,
+    calibration: Path | None = None,
 ) -> RobotBuild:
-    """The robot's batch protocol, actuator table and gait."""
+    """The robot's batch protocol, actuator table and gait (``calibration``: estimate the
+    parts with it)."""
     all_mm3 = sum(p.gcode_info.filament_mm3 * p.copies for p in parts)
     wet, batch = protocol_stage(
         robot,
@@ -188,10 +203,16 @@ def _robot_build(
         _stage(progress, "protocol robot"),
     )
     report(progress, 0, 1, "parameters")
-    rows, table_files = parameter_stage(robot, spec_path, tmp)
+    rows, table_files = parameter_stage(robot, spec_path, tmp, calibration)
     report(progress, 1, 1, "parameters")
     gait = gait_stage(
-        robot, spec_path, tmp, seed, evaluations, _stage(progress, "gait (Bayesian optimisation)")
+        robot,
+        spec_path,
+        tmp,
+        seed,
+        evaluations,
+        _stage(progress, "gait (Bayesian optimisation)"),
+        calibration,
     )
     return RobotBuild(
         name=robot.name,
@@ -211,18 +232,22 @@ def build(
     progress: ProgressCallback | None = None,
     *,
     evaluations: int = DEFAULT_EVALUATIONS,
+    calibration: str | Path | None = None,
 ) -> BuildResult:
     """Build everything a lab needs for ``input`` into ``out_dir``.
 
     input : a robot or shape preset name, a spec file (.toml) or a mesh (STL/OBJ/PLY/3MF);
     default the paper's LBBL crawler. seed : seeds the gait optimisation. evaluations : its
     budget of model evaluations. progress : called as ``(done, total, "stage: detail")``.
+    calibration : a file of ``ipmcfab calibrate``: the robot's parameters (table and gait)
+    are estimated with it, and the report and ``build.json`` record its path and SHA-256.
     Returns the :class:`BuildResult`. Raises the stages' one-line errors; then nothing is
     written and an existing ``out_dir`` is left as it was.
     """
     text, spec_path = _resolve(DEFAULT_INPUT if input is None else input)
     out = Path(out_dir)
     _check_destination(out)
+    record = _calibration_record(calibration)
     loaded = load_input(text if spec_path is None else spec_path)
     stock = _Stock(
         load_material(MATERIAL),
@@ -244,7 +269,16 @@ def build(
         robot = None
         if isinstance(loaded, Assembly) and spec_path is not None:
             robot = _robot_build(
-                loaded, spec_path, parts, assembly_files, stock, tmp, seed, evaluations, progress
+                loaded,
+                spec_path,
+                parts,
+                assembly_files,
+                stock,
+                tmp,
+                seed,
+                evaluations,
+                progress,
+                None if calibration is None else Path(calibration),
             )
         report(progress, 0, 1, "report")
         timeline = build_timeline(parts, robot.protocol if robot else parts[0].protocol)
@@ -259,6 +293,7 @@ def build(
             robot=robot,
             timeline=timeline,
             files=tuple(sorted([*written, "build.json", "index.html", "report.md"])),
+            calibration=record,
         )
         blocks = report_blocks(result, tmp)
         write_file(tmp, "report.md", to_markdown(blocks))

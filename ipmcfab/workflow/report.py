@@ -14,7 +14,7 @@ from ipmcfab.estimate import ParameterRow
 from ipmcfab.learning.waveforms import column_name
 from ipmcfab.process.protocol import Protocol
 from ipmcfab.workflow.document import Block, Bullets, Heading, Image, Paragraph, Table
-from ipmcfab.workflow.results import BuildResult, GaitBuild, RobotBuild
+from ipmcfab.workflow.results import BuildResult, CalibrationRecord, GaitBuild, RobotBuild
 from ipmcfab.workflow.robot import paired_rows
 from ipmcfab.workflow.summary import hours_text, summary_document
 from ipmcfab.workflow.timeline import PRINT_HANDS_ON_MIN, PRINT_SETUP_MIN
@@ -82,6 +82,9 @@ def _overview(result: BuildResult) -> list[Block]:
     if result.robot is not None:
         g = result.robot.gait
         rows.append(("Proposed gait (model)", f"{_gait_text(g)}: **{g.speed_cm_min:.2f} cm/min**"))
+    if result.calibration is not None:
+        c = result.calibration
+        rows.append(("Calibration", f"`{c.path}` (sha256 `{c.sha256[:16]}`)"))
     return [
         Heading(f"ipmcfab build: {result.name}", 1),
         Paragraph(intro),
@@ -257,33 +260,57 @@ def _wiring_blocks(protocol: Protocol, waveforms: bool) -> list[Block]:
     ]
 
 
+#: The parameter table's figures: (ParameterRow field, format), in column order.
+_PARAMETER_COLUMNS = (
+    ("resistance_ohm", ".0f"),
+    ("capacitance_mf", ".1f"),
+    ("tau_s", ".2f"),
+    ("m1_g", ".2f"),
+    ("m2_g", ".2f"),
+    ("b_dyn_s_per_cm", ".0f"),
+    ("c_dyn_s_per_cm", ".0f"),
+    ("k_n_per_cm", ".2f"),
+    ("alpha_n_per_c", ".3g"),
+)
+
+
 def _parameter_row(label: str, source: str, row: ParameterRow) -> tuple[str, ...]:
-    return (
-        label,
-        source,
-        f"{row.resistance_ohm:.0f}",
-        f"{row.capacitance_mf:.1f}",
-        f"{row.tau_s:.2f}",
-        _fmt(row.m1_g, ".2f"),
-        _fmt(row.m2_g, ".2f"),
-        _fmt(row.b_dyn_s_per_cm, ".0f"),
-        _fmt(row.c_dyn_s_per_cm, ".0f"),
-        _fmt(row.k_n_per_cm, ".2f"),
-    )
+    return (label, source, *(_fmt(getattr(row, k), f) for k, f in _PARAMETER_COLUMNS))
 
 
-def _parameter_section(robot: RobotBuild) -> list[Block]:
+def _band_row(row: ParameterRow) -> tuple[str, ...] | None:
+    """The 5-95 % line under an estimated row ('' where a figure has no band)."""
+    if row.band is None:
+        return None
+    cells = []
+    for key, spec in _PARAMETER_COLUMNS:
+        band = row.band.get(key)
+        cells.append("" if band is None else f"{band[0]:{spec}}-{band[1]:{spec}}")
+    return ("", "5-95 %", *cells)
+
+
+def _parameter_section(robot: RobotBuild, calibration: CalibrationRecord | None) -> list[Block]:
     rows = []
     for est, meas in paired_rows(robot.rows):
         rows.append(_parameter_row(est.label, "estimate from geometry", est))
+        band = _band_row(est)
+        if band is not None:
+            rows.append(band)
         if meas is not None:
             rows.append(_parameter_row("", f"measured: Table 1, {meas.label}", meas))
+    constants = (
+        "the material's own constants, each band from their documented ranges"
+        if calibration is None
+        else f"the calibration `{calibration.path}` (sha256 `{calibration.sha256[:16]}`; "
+        f"{calibration.provenance}), each band from its covariance"
+    )
     return [
         Heading("Actuator parameters"),
         Paragraph(
-            "Each actuator estimated from the printed geometry, beside the paper's measured "
-            "actuator (Table 1) it stands for, in Table 1's units. The gait below uses the "
-            f"robot spec's choice: **{robot.gait.parameters}** parameters. Files: "
+            "Each actuator estimated from the printed geometry, with its 5-95 % band, beside "
+            "the paper's measured actuator (Table 1) it stands for, in Table 1's units. "
+            f"Estimated with {constants}. The gait below uses "
+            f"**{robot.gait.parameters}** parameters. Files: "
             f"{_link(robot.files['parameters_txt'])}, {_link(robot.files['parameters_json'])}."
         ),
         Table(
@@ -298,11 +325,12 @@ def _parameter_section(robot: RobotBuild) -> list[Block]:
                 "b (dyn s/cm)",
                 "c (dyn s/cm)",
                 "k (N/cm)",
+                "alpha (N/C)",
             ),
             tuple(rows),
-            numeric=tuple(range(2, 10)),
+            numeric=tuple(range(2, 11)),
             caption="'-' where Table 1 gives no value or the quantity does not apply (a leg "
-            "has no m2, b or k).",
+            "has no m2, b, k or alpha; Table 1 gives no alpha).",
         ),
     ]
 
@@ -417,7 +445,7 @@ def report_blocks(result: BuildResult, folder: Path) -> list[Block]:
     blocks += _timeline_section(result)
     blocks += _wet_section(result)
     if result.robot is not None:
-        blocks += _parameter_section(result.robot)
+        blocks += _parameter_section(result.robot, result.calibration)
         blocks += _gait_section(result.robot, folder)
     blocks += _files_section(result)
     blocks += _limits_section(result)

@@ -24,6 +24,7 @@ __all__ = [
     "TimelineRow",
     "Timeline",
     "BuildResult",
+    "CalibrationRecord",
 ]
 
 
@@ -155,11 +156,25 @@ class Timeline:
 
 
 @dataclass(frozen=True)
+class CalibrationRecord:
+    """The calibration a build used: its file (as given), the file's SHA-256, its provenance."""
+
+    path: str
+    sha256: str
+    provenance: str
+
+    def as_dict(self) -> dict[str, str]:
+        """JSON-ready."""
+        return {"path": self.path, "sha256": self.sha256, "provenance": self.provenance}
+
+
+@dataclass(frozen=True)
 class BuildResult:
     """Everything ``ipmcfab build`` made.
 
     input : what was built (as given). kind : "robot" or "part". out_dir : the build folder.
-    files : every file written, relative to ``out_dir``, sorted.
+    files : every file written, relative to ``out_dir``, sorted. calibration : the
+    calibration the robot's parameters were estimated with, None for the material's own.
     """
 
     input: str
@@ -171,3 +186,4 @@ class BuildResult:
     robot: RobotBuild | None
     timeline: Timeline
     files: tuple[str, ...]
+    calibration: CalibrationRecord | None = None

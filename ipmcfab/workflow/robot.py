@@ -69,16 +69,17 @@ def assembly_stage(assembly: Assembly, out: Path) -> dict[str, str]:
 
 
 def parameter_stage(
-    assembly: Assembly, spec_path: Path, out: Path
+    assembly: Assembly, spec_path: Path, out: Path, calibration: Path | None = None
 ) -> tuple[tuple[ParameterRow, ...], dict[str, str]]:
-    """Estimate the robot's actuators from its parts, beside the measured Table 1 rows.
+    """Estimate the robot's actuators from its parts, beside the measured Table 1 rows
+    (``calibration``: with that calibration's constants and covariance).
 
     Returns the rows of :func:`ipmcfab.estimate.parameter_table` (estimates, then measured)
     and writes them as JSON and as the plain-text table ``ipmcfab estimate`` prints.
     """
     spec = assembly.spec
     parts = (assembly.parts["body"], assembly.parts["leg"]) if "leg" in assembly.parts else None
-    estimate = estimate_robot(spec, spec_path, None, parts)
+    estimate = estimate_robot(spec, spec_path, None, parts, calibration)
     rows = parameter_table(spec, spec_path, estimate=estimate)
     doc = {"robot": spec.name, "chain": spec.chain, "rows": [r.as_dict() for r in rows]}
     files = {
@@ -112,6 +113,7 @@ def gait_stage(
     seed: int,
     evaluations: int = DEFAULT_EVALUATIONS,
     progress: ProgressCallback | None = None,
+    calibration: Path | None = None,
 ) -> GaitBuild:
     """Optimise a gait by BO on the model, plot it, and write its waveforms.
 
@@ -122,7 +124,7 @@ def gait_stage(
     positions), ``gait-convergence.png`` and ``waveforms.csv``.
     """
     spec = assembly.spec
-    robot = load_robot(str(spec_path))
+    robot = load_robot(str(spec_path), calibration=calibration)
     drive = DEFAULT_DRIVE
     with one_blas_thread():
         run = optimize_gait(robot, "bo", None, evaluations, seed=seed, progress=progress)
@@ -164,7 +166,7 @@ def gait_stage(
         frequency_hz=drive.frequency_hz,
         duration_s=drive.duration_s,
         sample_rate_hz=WAVEFORM_SAMPLE_RATE_HZ,
-        parameters=spec.parameters,
+        parameters=robot.parameters,
         paper_phases_deg=paper,
         paper_speed_cm_min=paper_speed,
         files=files,

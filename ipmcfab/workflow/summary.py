@@ -43,6 +43,7 @@ def summary_document(result: BuildResult, marker: str, version: str) -> dict[str
         "parts": parts,
         "timeline": result.timeline.as_dict(),
         "robot": None,
+        "calibration": None if result.calibration is None else result.calibration.as_dict(),
         "files": list(result.files),
     }
     if result.robot is not None:
