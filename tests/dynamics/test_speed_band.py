@@ -1,0 +1,56 @@
+"""A gait's speed band over the constants' uncertainty (ipmcfab/dynamics/speed_band.py)."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ipmcfab.dynamics import PAPER_LBBL_PHASES_DEG, load_robot, simulate_speeds
+from ipmcfab.dynamics.speed_band import speed_band
+from ipmcfab.errors import SpecError
+from ipmcfab.estimate.calibration_file import calibration_toml, load_calibration
+
+
+@pytest.fixture(scope="module")
+def calibration_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    from ipmcfab.cli.calibrate import dynamics_speed
+    from ipmcfab.estimate.calibrate import DEFAULT_DATASET, calibrate, load_dataset
+
+    result = calibrate(load_dataset(DEFAULT_DATASET), speed_model=dynamics_speed)
+    path = tmp_path_factory.mktemp("cal") / "cal.toml"
+    path.write_text(calibration_toml(result.calibration))
+    return path
+
+
+def test_measured_robots_have_no_band() -> None:
+    with pytest.raises(SpecError) as info:
+        speed_band(load_robot("LBBL"), PAPER_LBBL_PHASES_DEG, n=4)
+    assert info.value.field == "calibration"
+
+
+def test_band_spreads_with_the_covariance(calibration_file: Path, tmp_path: Path) -> None:
+    robot = load_robot("crawler-lbbl", calibration=calibration_file)
+    point = float(simulate_speeds(robot.model, PAPER_LBBL_PHASES_DEG)[0])
+    assert point == pytest.approx(2.9, rel=2e-3)  # the calibration fitted this speed
+    band = speed_band(robot, PAPER_LBBL_PHASES_DEG, n=60)
+    assert band.low < band.median < band.high
+    assert band.low < point < 1.02 * band.high
+    assert band.crawl_fraction == 1.0
+    # a hundredth of the covariance: at most a tenth of the spread (less where the speed's
+    # curvature in the constants, which scales with the variance, widened the band)
+    cal = load_calibration(calibration_file)
+    tight = dataclasses.replace(
+        cal, covariance=dataclasses.replace(cal.covariance, matrix=cal.covariance.matrix * 1e-2)
+    )
+    narrow_file = tmp_path / "tight.toml"
+    narrow_file.write_text(calibration_toml(tight))
+    narrow = speed_band(
+        load_robot("crawler-lbbl", calibration=narrow_file), PAPER_LBBL_PHASES_DEG, n=60
+    )
+    ratio = (narrow.high - narrow.low) / (band.high - band.low)
+    assert 0.005 < ratio < 0.12
+    assert abs(narrow.median - point) < abs(band.median - point)
+    assert np.isfinite([band.low, band.high]).all()
