@@ -91,3 +91,16 @@ def test_report_shows_the_stage_numbers(lbbl_build: BuildResult, lbbl_dir: Path)
         assert f"| {part.gcode_info.layers} |" in text
     html = (lbbl_dir / "index.html").read_text(encoding="utf-8")
     assert hours_text(lbbl_build.timeline.total_min) in html
+
+
+def test_parameter_table_carries_each_estimates_band(lbbl_dir: Path) -> None:
+    """Under every estimated row, its 5-95 % band as parameters.json holds it (issue 18)."""
+    text = (lbbl_dir / "report.md").read_text(encoding="utf-8")
+    rows = json.loads((lbbl_dir / "robot/parameters.json").read_text())["rows"]
+    estimated = [r for r in rows if r["source"].startswith("estimate")]
+    assert estimated and all(r["band"] for r in estimated)
+    for row in estimated:
+        lo, hi = row["band"]["capacitance_mf"]
+        r_lo, r_hi = row["band"]["resistance_ohm"]
+        assert f"| 5-95 % | {r_lo:.0f}-{r_hi:.0f} | {lo:.1f}-{hi:.1f} |" in text
+    assert "each band from their documented ranges" in text
