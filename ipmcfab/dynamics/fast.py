@@ -309,7 +309,9 @@ def _doubles_per_step(model: ChainModel, trajectories: bool) -> int:
     (``tests/dynamics/test_fast.py`` checks the estimate against a measurement).
     """
     n_b, n_l = model.n_bodies, model.n_legs
-    return 24 + 4 * n_b + 4 * n_l + ((24 + 5 * n_b) if trajectories else 0)
+    if trajectories:  # the peak is then the stacked trajectories, where the bounds add less
+        return 48 + 9 * n_b + 2 * n_l
+    return 24 + 4 * n_b + 4 * n_l
 
 
 def _n_steps(

@@ -16,7 +16,6 @@ from ipmcfab.dynamics.calibration import PAPER_LBBL_PHASES_DEG, PAPER_SPEED_CM_M
 from ipmcfab.dynamics.chain import ChainModel, actuator_names, model_for_robot
 from ipmcfab.dynamics.drive import DEFAULT_DRIVE, Drive, check_memory
 from ipmcfab.dynamics.fast import STEPS_PER_PERIOD, fast_speeds, fast_trajectories, peak_bytes
-from ipmcfab.dynamics.reference import simulate_reference
 from ipmcfab.errors import SpecError
 
 __all__ = [
@@ -176,6 +175,10 @@ def _reference(model: ChainModel, phases: FloatArray, drive: Drive, n_samples: i
             f"n_samples must be within 2-{MAX_REFERENCE_SAMPLES}, got {n_samples}",
             field="n_samples",
         )
+    # The reference (scipy.integrate) is imported when asked for: the fast path, which
+    # estimate's grip check and the optimisers take, does not pay for it.
+    from ipmcfab.dynamics.reference import simulate_reference
+
     ref = simulate_reference(
         model,
         phases,
@@ -255,6 +258,8 @@ def calibrate_alpha(
     """
     if method not in ("fast", "reference"):
         raise SpecError(f"method must be 'fast' or 'reference', got {method!r}", field="method")
+    from ipmcfab.dynamics.reference import simulate_reference
+
     phases = np.array(PAPER_LBBL_PHASES_DEG)
 
     def speed(alpha: float) -> float:

@@ -135,4 +135,5 @@ def test_cli_dynamics_alpha_is_the_dynamics_calibrated_alpha() -> None:
 
     assert DYNAMICS_ALPHA_N_PER_C == CALIBRATED_ALPHA
     r = run("crawler-lbbl")
-    assert "alpha beside the dynamics' 8.35 N/C" in r.stdout.splitlines()[-1]
+    # the line before the grip's verdict (a robot's last line)
+    assert "alpha beside the dynamics' 8.35 N/C" in r.stdout.splitlines()[-2]

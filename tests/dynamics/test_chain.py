@@ -85,11 +85,15 @@ def test_estimate_parameters_come_from_the_estimate_package(
     calls = []
     measured = measured_parameters("LBBL", leg_names=("leg-two", "leg-two"))
 
-    def fake_robot_parameters(spec: RobotSpec, path: object) -> object:
-        calls.append((spec.name, path))
-        return measured
+    class FakeEstimate:
+        parameters = measured
 
-    monkeypatch.setattr(estimate, "robot_parameters", fake_robot_parameters)
+    def fake_estimate_robot(spec: RobotSpec, path: object, calibration: object) -> object:
+        calls.append((spec.name, path))
+        assert calibration is None
+        return FakeEstimate()
+
+    monkeypatch.setattr(estimate, "estimate_robot", fake_estimate_robot)
     spec = RobotSpec(kind="robot", name="est", chain="LBBL", parameters="estimate")
     m = model_for_robot(spec, "robot.toml")
     assert calls == [("est", "robot.toml")]
