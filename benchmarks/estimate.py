@@ -6,8 +6,10 @@ Run:  .venv/bin/python benchmarks/estimate.py [--repeats 7]
    user runs it; every estimated row carries its 5-95 % band from N_SAMPLES draws), and the
    same with ``--calibration`` (a calibration of the shipped Table 1 dataset, made first).
    Prints the median and the best wall time and the median CPU time of the child.
-2. In process: importing the estimate package, the estimate without its bands, and the bands
-   alone (drawing the constants and rescaling both parts), medians of ``--repeats``.
+2. In process: importing the estimate package, the estimate without its bands, the bands
+   alone (drawing the constants and rescaling both parts), and the grip's Coulomb balance the
+   command prints for a robot (importing the dynamics and the check), medians of
+   ``--repeats``.
 
 The claim in docs/estimate.md ("under 1 s as a whole command") is the median of part 1 on a
 quiet machine; a loaded machine (other jobs on its cores) shows more.
@@ -62,9 +64,21 @@ def _in_process(repeats: int) -> None:
         assert b is not None and g is not None
         row_band(body_row_samples(b, g, 0.0, g))
         bands.append(time.perf_counter() - start)
+    start = time.perf_counter()
+    from ipmcfab.dynamics.chain import chain_model
+    from ipmcfab.dynamics.grip import grip_check
+
+    dynamics_import = time.perf_counter() - start
+    grips = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        assert report.parameters is not None and report.parts[0].alpha_n_per_c is not None
+        grip_check(chain_model(report.parameters, report.parts[0].alpha_n_per_c))
+        grips.append(time.perf_counter() - start)
     print(
         f"in process: import {imported * 1e3:.0f} ms; estimate_input (rows with bands) "
-        f"{np.median(plain) * 1e3:.1f} ms; bands alone {np.median(bands) * 1e3:.2f} ms"
+        f"{np.median(plain) * 1e3:.1f} ms; bands alone {np.median(bands) * 1e3:.2f} ms; "
+        f"grip check: import {dynamics_import * 1e3:.0f} ms, check {np.median(grips) * 1e3:.2f} ms"
     )
 
 

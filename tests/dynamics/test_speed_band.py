@@ -54,3 +54,19 @@ def test_band_spreads_with_the_covariance(calibration_file: Path, tmp_path: Path
     assert 0.005 < ratio < 0.12
     assert abs(narrow.median - point) < abs(band.median - point)
     assert np.isfinite([band.low, band.high]).all()
+
+
+def test_lblbl_speed_held_out_from_lbbl_lies_in_its_band(calibration_file: Path) -> None:
+    """The held-out prediction of issue 18: constants fitted on LBBL's parts and speed only
+    (the shipped dataset holds LBLBL out), carried through the simulator over their draws.
+    The paper's simulated 2.3 cm/min lies in the band, below the point (2.39): the paper's
+    gait sits near the optimum of the nominal constants, so any departure of the actuators'
+    time constants slows it, which a linearised band (calibrate's 2.34-2.44) cannot see."""
+    from ipmcfab.dynamics import PAPER_LBLBL_PHASES_DEG
+
+    robot = load_robot("crawler-lblbl", calibration=calibration_file)
+    point = float(simulate_speeds(robot.model, PAPER_LBLBL_PHASES_DEG)[0])
+    band = speed_band(robot, PAPER_LBLBL_PHASES_DEG, n=100)
+    assert point == pytest.approx(2.39, abs=0.01)
+    assert band.low < 2.3 < band.high
+    assert band.high < 1.02 * point
