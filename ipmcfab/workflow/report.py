@@ -428,9 +428,11 @@ def _limits_section(result: BuildResult) -> list[Block]:
     ]
     if result.robot is not None:
         items += [
-            "The gait is optimised on the dynamics model (linear viscous friction, no "
-            "stiction); on the real robot the paper measured about 75 % of the simulated speed. "
-            "Refine it on the robot with `ipmcfab campaign`.",
+            "The gait is optimised on the dynamics model (a viscous film at the legs, bounded "
+            "by mu x (weight share + grip force), no stiction); on the real robot the paper "
+            "measured about 75 % of the simulated speed. Refine it on the robot with "
+            "`ipmcfab campaign`. Whether the design crawls at all (its legs' Coulomb balance) "
+            f"is the last line of `ipmcfab simulate {result.name} --phases ...`.",
             "Estimated parameters come from geometry and material constants; the measured "
             "Table 1 values are the paper's actuators, not yours: identify your own with "
             "`ipmcfab identify`.",
