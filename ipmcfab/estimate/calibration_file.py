@@ -167,12 +167,16 @@ def calibration_toml(cal: Calibration) -> str:
 
 
 def load_calibration(path: str | Path) -> Calibration:
-    """Read a calibration file; a malformed one is a one-line SpecError naming the file."""
-    data = load_toml(path)
+    """Read a calibration file; a missing or malformed one is a one-line SpecError naming the
+    file (field ``calibration``, so the CLI names its ``--calibration``)."""
+    try:
+        data = load_toml(path)
+    except SpecError as exc:
+        raise SpecError(f"calibration {exc}", field="calibration") from None
     if data.get("kind") != KIND:
         raise SpecError(
-            f"{path}: not a file written by ipmcfab calibrate (kind = {data.get('kind')!r}): "
-            "write one with it",
+            f"calibration {path}: not a file written by ipmcfab calibrate (kind = "
+            f"{data.get('kind')!r}): write one with it",
             field="calibration",
         )
     try:

@@ -78,8 +78,8 @@ def test_fast_simulator_follows_the_reference_when_the_bound_bites(mu: float) ->
     model = model_for_robot("LBBL").with_friction_coefficient(mu)
     gait = np.array([0.0, 0.0, 270.0, 90.0])
     fast = fast_speeds(model, gait, np.full(4, 3.0), 0.05, 60.0)[0]
-    reference = simulate_reference(model, gait, rtol=1e-8).speed_cm_min
-    viscous = simulate_reference(model.with_friction_coefficient(np.inf), gait, rtol=1e-8)
+    reference = simulate_reference(model, gait, rtol=1e-7).speed_cm_min
+    viscous = simulate_reference(model.with_friction_coefficient(np.inf), gait, rtol=1e-7)
     assert abs(fast - reference) < 1e-4 * abs(reference)
     # and the bound changes the answer: it is not the viscous model any more
     assert abs(reference - viscous.speed_cm_min) > 10 * abs(fast - reference)
