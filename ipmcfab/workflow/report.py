@@ -377,6 +377,7 @@ def _gait_section(robot: RobotBuild, folder: Path) -> list[Block]:
             tuple(rows),
             numeric=tuple(range(1, n + 2)),
         ),
+        *([Paragraph(f"Does it crawl at all on the tube? {g.grip}")] if g.grip else []),
         Paragraph(
             f"Drive: actuator j gets V = {g.amplitude_v:g} sin(2 pi {g.frequency_hz:g} t + "
             f"phase_j) volts; {_link(g.files['waveforms'])} samples it at "

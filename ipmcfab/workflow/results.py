@@ -58,7 +58,8 @@ class GaitBuild:
     observed_cm_min, recommended_cm_min : (evaluations,) the speed of each evaluated gait and
     of the recommendation after each evaluation. paper_phases_deg / paper_speed_cm_min : the
     paper's optimised gait (Table 2) for this chain on the same model, when the paper gives
-    one. parameters : "measured" or "estimate" (what the model was built from).
+    one. parameters : "measured" or "estimate" (what the model was built from). grip : the
+    legs' Coulomb balance in words (``ipmcfab.dynamics.grip``), "" when not checked.
     files : ``trajectory``, ``convergence``, ``waveforms``, ``gait_json``.
     """
 
@@ -78,6 +79,7 @@ class GaitBuild:
     paper_phases_deg: tuple[float, ...] | None
     paper_speed_cm_min: float | None
     files: dict[str, str]
+    grip: str = ""
 
 
 @dataclass(frozen=True)

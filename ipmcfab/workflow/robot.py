@@ -20,6 +20,7 @@ from ipmcfab.dynamics import (
     simulate,
     simulate_speeds,
 )
+from ipmcfab.dynamics.grip import grip_check
 from ipmcfab.dynamics.plot import plot_trajectory
 from ipmcfab.estimate import ParameterRow, estimate_robot, format_parameter_table, parameter_table
 from ipmcfab.geometry import Assembly, assembly_file
@@ -170,6 +171,7 @@ def gait_stage(
         paper_phases_deg=paper,
         paper_speed_cm_min=paper_speed,
         files=files,
+        grip=grip_check(robot.model, drive).message,
     )
     files["gait_json"] = write_file(
         out, f"{ROBOT_FOLDER}/gait.json", json_text(gait_document(gait))
@@ -194,6 +196,7 @@ def gait_document(gait: GaitBuild) -> dict[str, object]:
         if gait.paper_phases_deg is None
         else dict(zip(gait.actuators, gait.paper_phases_deg, strict=True)),
         "paper_gait_speed_cm_min": gait.paper_speed_cm_min,
+        "grip": gait.grip,
         "observed_cm_min": gait.observed_cm_min.tolist(),
         "recommended_cm_min": gait.recommended_cm_min.tolist(),
     }

@@ -104,3 +104,17 @@ def test_parameter_table_carries_each_estimates_band(lbbl_dir: Path) -> None:
         r_lo, r_hi = row["band"]["resistance_ohm"]
         assert f"| 5-95 % | {r_lo:.0f}-{r_hi:.0f} | {lo:.1f}-{hi:.1f} |" in text
     assert "each band from their documented ranges" in text
+
+
+def test_gait_section_says_whether_the_robot_crawls(lbbl_dir: Path) -> None:
+    """The legs' Coulomb balance of the built model, as simulate prints it (issue 18)."""
+    from ipmcfab.dynamics import load_robot
+    from ipmcfab.dynamics.grip import grip_check
+
+    expected = grip_check(load_robot("crawler-lbbl").model).message
+    assert expected.startswith("grip: crawls:")
+    gait = json.loads((lbbl_dir / "robot/gait.json").read_text())
+    assert gait["grip"] == expected
+    assert f"Does it crawl at all on the tube? {expected}" in (lbbl_dir / "report.md").read_text(
+        encoding="utf-8"
+    )
