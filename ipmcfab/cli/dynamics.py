@@ -184,7 +184,9 @@ def _report_simulation(
     typer.echo(
         f"gait (deg): {gait}; {amp_text} at {drive.frequency_hz:g} Hz for {drive.duration_s:g} s"
     )
-    viscous = "" if grip.verdict == "crawls" else "; the chain's friction cannot stall: see grip"
+    viscous = (
+        "" if grip.verdict == "crawls" else "; the viscous chain cannot stall or slip: see grip"
+    )
     typer.echo(f"speed: {speed:.3f} cm/min ({method} simulator{viscous})")
     if speed_band is not None:
         typer.echo(

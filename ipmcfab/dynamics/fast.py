@@ -236,7 +236,10 @@ def _chunk(
     ) -> tuple[FloatArray, list[FloatArray], FloatArray, _Phis, FloatArray]:
         a = sum(friction) / total_mass * np.ones_like(ext_rate[0])
         # h = sum_j c_j d_j' = sum_i cw_i e_i' with cw_i = sum_j c_j shape[j, i].
-        cw = [sum(friction[j] * shape[j, i] for j in range(n)) for i in range(n_b)]
+        cw = [
+            np.broadcast_to(sum(friction[j] * shape[j, i] for j in range(n)), a.shape)
+            for i in range(n_b)
+        ]
         u0 = -sum(cw[i] * ext_rate[i] for i in range(n_b)) / total_mass
         phis = phi_functions(-0.5 * (a[1:] + a[:-1]) * step_s)
         velocity, _ = _rigid_mode(phis, u0, step_s, "none")

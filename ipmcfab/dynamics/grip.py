@@ -14,7 +14,8 @@ simulators:
   otherwise no leg can be dragged and the bodies strain in place;
 * **it does not slip**: some leg, closed, holds the drag of all the others open,
   ``mu (w_l + N_grip,l) >= sum_{m != l} mu w_m``; otherwise whichever leg grips is pulled
-  along and the stroke is lost.
+  along and the stroke is lost. A chain with fewer than two legs always slips: nothing holds
+  it while its one leg is open (the bare nodes carry no weight).
 
 Both are necessary conditions on a horizontal tube, checked on the amplitudes (not on a
 gait's timing); the part of the free stroke the drag takes, ``drag / F_b``, is reported too.
@@ -69,6 +70,13 @@ class GripCheck:
     def message(self) -> str:
         """One line in words: the verdict and the forces that decide it."""
         mu = f"mu {self.friction_coefficient:g}"
+        if self.open_drag_n.size == 0:
+            return "grip: it will slip: without legs nothing grips the tube, so no stroke is held"
+        if self.open_drag_n.size == 1:
+            return (
+                "grip: it will slip: with one leg nothing holds the robot on the tube while that "
+                "leg is open (the bare nodes carry no weight), so every stroke is undone"
+            )
         drag = float(self.open_drag_n.min())
         strongest = float(self.body_force_n.max())
         best = int(np.argmax(self.closed_hold_n - (self.open_drag_n.sum() - self.open_drag_n)))
@@ -138,10 +146,12 @@ def grip_check(model: ChainModel, drive: Drive = DEFAULT_DRIVE) -> GripCheck:
     open_drag = mu * weights
     closed_hold = mu * (weights + grips)
     margins = closed_hold - (open_drag.sum() - open_drag)
-    lightest = float(open_drag.min())
+    lightest = float(open_drag.min()) if open_drag.size else 0.0
     strongest = float(body_force.max())
     verdict: Literal["crawls", "slips", "stalls"] = "crawls"
-    if strongest <= lightest:
+    if open_drag.size < 2:  # an inchworm needs a leg to hold while another moves
+        verdict = "slips"
+    elif strongest <= lightest:
         verdict = "stalls"
     elif margins.max() < 0:
         verdict = "slips"
@@ -154,6 +164,6 @@ def grip_check(model: ChainModel, drive: Drive = DEFAULT_DRIVE) -> GripCheck:
         open_drag_n=open_drag,
         closed_hold_n=closed_hold,
         body_force_n=np.asarray(body_force, dtype=float),
-        hold_margin_n=float(margins.max()),
+        hold_margin_n=float(margins.max()) if margins.size else 0.0,
         stroke_loss=lightest / strongest,
     )

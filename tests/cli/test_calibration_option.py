@@ -46,7 +46,7 @@ def test_simulate_says_a_weak_drive_will_stall() -> None:
     r = _run("simulate", "LBBL", "--phases", "0,0,270,90", "--amplitude-v", "0.05")
     assert r.exit_code == 0, r.stderr
     assert r.stdout.splitlines()[-1].startswith("grip: it will stall: the bodies' force")
-    assert "cannot stall: see grip" in r.stdout
+    assert "cannot stall or slip: see grip" in r.stdout
 
 
 @pytest.mark.parametrize(

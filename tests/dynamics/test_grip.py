@@ -82,3 +82,15 @@ def test_the_literature_coupling_stalls_the_estimated_robot() -> None:
     check = grip_check(chain_model(estimate.parameters, alpha))
     assert check.verdict == "stalls"
     assert check.body_force_n.max() < check.open_drag_n.min()
+
+
+@pytest.mark.parametrize("chain", ["B", "LB", "BLB"])
+def test_fewer_than_two_legs_always_slip(chain: str) -> None:
+    """Nothing holds the robot while its only leg is open (or it has none)."""
+    from ipmcfab.dynamics import simulate_speeds
+
+    model = model_for_robot(chain)
+    check = grip_check(model)
+    assert check.verdict == "slips" and check.message.startswith("grip: it will slip:")
+    # the simulators still run such a chain (a legless one once failed in the fast one)
+    assert np.isfinite(simulate_speeds(model, np.zeros(model.n_actuators))).all()
