@@ -79,6 +79,11 @@ def estimate(
         )
     if grip is not None:
         typer.echo(f"{grip.message} [with the estimated alpha, at 3 V and 0.05 Hz]")
+        if grip.verdict != "crawls" and calibration is None:
+            typer.echo(
+                "the paper's LBBL robot crawls, so this alpha (the literature coupling) is too "
+                "weak for it: fit the coupling with 'ipmcfab calibrate' and pass --calibration"
+            )
 
 
 def _grip(report: Any) -> Any:

@@ -78,7 +78,11 @@ def test_simulate_band_needs_estimated_parameters() -> None:
 def test_estimate_says_the_literature_coupling_stalls_the_robot(calibration_file: Path) -> None:
     r = _run("estimate", "crawler-lbbl")
     assert r.exit_code == 0, r.stderr
-    assert r.stdout.splitlines()[-1].startswith("grip: it will stall:")
+    *_, verdict, hint = r.stdout.splitlines()
+    assert verdict.startswith("grip: it will stall:")
+    assert "literature coupling" in hint and "--calibration" in hint  # the paper's robot crawls
+    r = _run("estimate", "crawler-lbbl", "--calibration", str(calibration_file))
+    assert "literature coupling" not in r.stdout
     r = _run("estimate", "crawler-lbbl", "--calibration", str(calibration_file), "--json")
     assert r.exit_code == 0, r.stderr
     assert json.loads(r.stdout)["grip"]["verdict"] == "crawls"
