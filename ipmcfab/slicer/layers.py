@@ -24,6 +24,10 @@ __all__ = ["Layers", "layer_tops_mm", "slice_layers", "contours_to_geometry", "C
 #: Tolerance for dropping collinear section vertices (mm); far below any printed feature.
 COLLINEAR_MM = 1e-5
 
+#: Decimals (of a mm) section vertices are rounded to. assumption: 1 nm, a ten-thousandth of
+#: COLLINEAR_MM; it removes the 1e-14 mm noise manifold3d's cuts carry from height to height.
+SNAP_DECIMALS = 6
+
 
 @dataclass(frozen=True)
 class Layers:
@@ -129,13 +133,20 @@ def slice_layers(
 
 
 def _without_collinear(sections: list[BaseGeometry]) -> list[BaseGeometry]:
-    """``sections`` with vertices within COLLINEAR_MM of their neighbours' line dropped."""
+    """``sections`` with vertices within COLLINEAR_MM of their neighbours' line dropped, and
+    the rest rounded to SNAP_DECIMALS."""
     raw = np.array(sections, dtype=object)
     # Simplifying without keeping topology is five times faster. GEOS still returns valid
     # polygons; what differs is that a ring thinner than 1e-5 mm vanishes (a sliver hole is no
     # loss). A section that vanishes whole, or comes back invalid, is redone keeping topology.
-    out = shapely.simplify(raw, COLLINEAR_MM, preserve_topology=False)
-    bad = ~shapely.is_valid(out) | (shapely.is_empty(out) & ~shapely.is_empty(raw))
+    # Rounding makes the sections of a prism identical to the last bit (manifold3d's cuts of
+    # one vertical wall differ by 1e-14 mm from height to height), so each distinct island is
+    # planned once; a section that rounding would make invalid keeps its own coordinates.
+    simple = shapely.simplify(raw, COLLINEAR_MM, preserve_topology=False)
+    bad = ~shapely.is_valid(simple) | (shapely.is_empty(simple) & ~shapely.is_empty(raw))
     if bad.any():
-        out[bad] = shapely.simplify(raw[bad], COLLINEAR_MM)
+        simple[bad] = shapely.simplify(raw[bad], COLLINEAR_MM)
+    out = shapely.transform(simple, lambda xy: np.round(xy, SNAP_DECIMALS))
+    kept = ~shapely.is_valid(out)
+    out[kept] = simple[kept]
     return list(out)
