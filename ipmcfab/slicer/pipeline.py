@@ -190,10 +190,19 @@ def slice_part(
     )
     if lost is not None and strict:
         raise PrintabilityError(f"{lost.warning(name)} (refused: strict)", field="strict")
+    # A layer whose islands have the very plans of an earlier layer's, entered from the same
+    # point, is ordered the same: a prism's layers repeat every second layer (the infill turns).
+    ordered: dict[tuple[object, ...], LayerPaths] = {}
     for i, (reg, plan) in enumerate(zip(regions, plans, strict=True)):
-        lp = order_layer(reg, plan, settings, width, position)
-        paths = tuple(p.without_short_segments(MIN_SEGMENT_MM) for p in lp.paths)
-        lp = LayerPaths(lp.index, lp.top_z_mm, lp.height_mm, paths, lp.travels, lp.hops)
+        key = (*map(id, plan), np.asarray(position, dtype=float).tobytes())
+        if key not in ordered:
+            lp = order_layer(reg, plan, settings, width, position)
+            paths = tuple(p.without_short_segments(MIN_SEGMENT_MM) for p in lp.paths)
+            ordered[key] = LayerPaths(
+                lp.index, lp.top_z_mm, lp.height_mm, paths, lp.travels, lp.hops
+            )
+        same = ordered[key]
+        lp = LayerPaths(reg.index, reg.top_z_mm, reg.height_mm, same.paths, same.travels, same.hops)
         planned.append(lp)
         if lp.paths:
             position = lp.paths[-1].end
