@@ -4,15 +4,62 @@ Public API: :func:`slice_part` (a Part or mesh to a :class:`SliceResult`), :func
 (what a user names on the command line), :func:`analyze_gcode` (any G-code file to a
 :class:`GcodeInfo`), :func:`compare_footprint` (deposit against the mesh), :class:`Flow`,
 :class:`SliceSettings`, :func:`preview_png`.
+
+The names load on first use: ``ipmcfab gcode-info`` needs the G-code reader, not shapely,
+manifold3d and the settings models.
 """
 
-from ipmcfab.slicer.analysis import GcodeInfo, Moves, analyze_gcode, parse_moves
-from ipmcfab.slicer.flow import Flow, bead_area_mm2, width_from_area_mm
-from ipmcfab.slicer.footprint import FootprintReport, compare_footprint, deposits, mesh_section
-from ipmcfab.slicer.jobs import SliceJob, route_overrides, slice_input
-from ipmcfab.slicer.pipeline import SliceResult, SliceStats, slice_part
-from ipmcfab.slicer.preview import preview_png
-from ipmcfab.slicer.settings import SliceSettings
+from __future__ import annotations
+
+from importlib import import_module
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from ipmcfab.slicer.analysis import GcodeInfo, Moves, analyze_gcode, parse_moves
+    from ipmcfab.slicer.flow import Flow, bead_area_mm2, width_from_area_mm
+    from ipmcfab.slicer.footprint import (
+        FootprintReport,
+        compare_footprint,
+        deposits,
+        mesh_section,
+    )
+    from ipmcfab.slicer.jobs import SliceJob, route_overrides, slice_input
+    from ipmcfab.slicer.pipeline import SliceResult, SliceStats, slice_part
+    from ipmcfab.slicer.preview import preview_png
+    from ipmcfab.slicer.settings import SliceSettings
+
+#: Where each public name lives.
+_HOME = {
+    "GcodeInfo": "analysis",
+    "Moves": "analysis",
+    "analyze_gcode": "analysis",
+    "parse_moves": "analysis",
+    "Flow": "flow",
+    "bead_area_mm2": "flow",
+    "width_from_area_mm": "flow",
+    "FootprintReport": "footprint",
+    "compare_footprint": "footprint",
+    "deposits": "footprint",
+    "mesh_section": "footprint",
+    "SliceJob": "jobs",
+    "route_overrides": "jobs",
+    "slice_input": "jobs",
+    "SliceResult": "pipeline",
+    "SliceStats": "pipeline",
+    "slice_part": "pipeline",
+    "preview_png": "preview",
+    "SliceSettings": "settings",
+}
+
+
+def __getattr__(name: str) -> Any:
+    home = _HOME.get(name)
+    if home is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(import_module(f"ipmcfab.slicer.{home}"), name)
+    globals()[name] = value
+    return value
+
 
 __all__ = [
     "slice_part",

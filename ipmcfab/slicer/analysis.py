@@ -259,7 +259,8 @@ def analyze_gcode(
         flow = np.where(printing, moves.de * area / np.where(t > 0, t, np.inf), 0.0)
         feed = np.where(printing, moves.de / np.where(t > 0, t, np.inf), 0.0)
     z_print = np.round(moves.z1[printing], 4)
-    layers = len(np.unique(z_print))
+    # Distinct heights by sorting: np.unique of a plain array imports numpy.ma (20 ms).
+    layers = int(np.count_nonzero(np.diff(np.sort(z_print)))) + 1 if len(z_print) else 0
     reached = np.column_stack([moves.x1, moves.y1, moves.z1])
     lo, hi = reached.min(axis=0), reached.max(axis=0)
     filament = float(moves.de.sum())
