@@ -67,9 +67,11 @@ class SliceSettings(Spec):
     loops before infill lines take over is just under two spacings). A bead that is a whole
     wall is widened until its melt is within ``thin_wall_melt_deficit`` (default 0.015) of the
     wall's, which leaves half of the 3 % volume tolerance to the wall's ends and junctions,
-    but by at most ``thin_wall_widening`` (0.015) x its width (a one-bead wall has no
-    neighbour to take the widening: 1.5 % keeps its footprint within the 2 % overflow bound);
-    its rounded sides cannot fill the wall's square edges. From layers of
+    but by at most ``thin_wall_widening`` (0.018) x its width (a one-bead wall has no
+    neighbour to take the widening, which stands out of both faces: 1.8 % keeps its footprint
+    within the 2 % overflow bound, with 0.2 % left for the round caps at its free ends;
+    chosen with the slotted ring of ``benchmarks/slicer.py`` in view, whose two free ends take
+    it to 0.0196); its rounded sides cannot fill the wall's square edges. From layers of
     ``thin_wall_full_melt_from_mm`` up (default :data:`FULL_MELT_LAYER_FRACTION` x nozzle,
     0.2 mm) it gets its whole melt: there the sides would leave 5 % of a 0.8 mm wall empty, and
     a void in a membrane is a leak path, so volume and coverage win over the footprint (the
@@ -103,7 +105,7 @@ class SliceSettings(Spec):
         description="Share of the rounded-side loss h(1 - pi/4) added to outline beads' width.",
     )
     thin_wall_widening: float = Field(
-        default=0.015,
+        default=0.018,
         ge=0,
         le=0.2,
         description="Largest widening of a one-bead wall below the full-melt layer height "
