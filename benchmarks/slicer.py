@@ -15,6 +15,11 @@ text included); ``ipmcfab CLI``, ``prusa-slicer`` and ``CuraEngine`` are the com
 runs, start-up, imports, reading the STL and writing the G-code included. A tool that is not
 installed is skipped with a message.
 
+The package is byte-compiled first (``compileall``), as ``pip install`` leaves it: with
+``PYTHONDONTWRITEBYTECODE`` set, an editable install would otherwise recompile ~40 modules on
+every run of the command. After the table, the ratios to PrusaSlicer per part: the command's
+wall and CPU time, and the in-process ``slice_part``'s wall time.
+
 Run: ``.venv/bin/python benchmarks/slicer.py [--runs 5] [--json out.json]``.
 CuraEngine needs Cura's ``fdmprinter.def.json``: set ``CURA_DEFINITIONS`` to its folder, or
 extract Debian's ``cura`` package to /tmp/cura-pkg (``apt-get download cura && dpkg-deb -x
@@ -24,6 +29,7 @@ cura_*.deb /tmp/cura-pkg``).
 from __future__ import annotations
 
 import argparse
+import compileall
 import functools
 import json
 import os
@@ -40,6 +46,7 @@ from pathlib import Path
 import shapely
 import trimesh
 
+import ipmcfab
 from ipmcfab.geometry import Part, load_input
 from ipmcfab.slicer import SliceSettings, compare_footprint, parse_moves, slice_part
 from ipmcfab.slicer.pipeline import place_on_bed
@@ -217,6 +224,25 @@ def run_cura(mesh: trimesh.Trimesh, work: Path) -> str:
     return out.read_text()
 
 
+def print_ratios(rows: list[dict[str, object]]) -> None:
+    """Per part, ipmcfab's times over PrusaSlicer's (the issue's bounds: command <= 1,
+    in-process slice_part <= 0.5)."""
+    by = {(r["part"], r["tool"]): r for r in rows}
+    parts_seen = list(dict.fromkeys(r["part"] for r in rows))
+    if not any((p, "prusa-slicer") in by for p in parts_seen):
+        return
+    print("\nratios to prusa-slicer (median times)")
+    print(f"{'part':<16} {'command wall':>12} {'command cpu':>12} {'slice_part wall':>16}")
+    for part in parts_seen:
+        cli, inproc = by.get((part, "ipmcfab CLI")), by.get((part, "ipmcfab"))
+        cells = [
+            f"{cli['ratio_to_prusa']:12.2f}" if cli else f"{'-':>12}",
+            f"{cli['cpu_ratio_to_prusa']:12.2f}" if cli else f"{'-':>12}",
+            f"{inproc['ratio_to_prusa']:16.2f}" if inproc else f"{'-':>16}",
+        ]
+        print(f"{part:<16} {' '.join(cells)}")
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--runs", type=int, default=5)
@@ -236,6 +262,7 @@ def main() -> int:
         tools["CuraEngine"] = run_cura
     else:
         print("skipped CuraEngine: not installed or fdmprinter.def.json not found (see --help)")
+    compileall.compile_dir(Path(ipmcfab.__file__).parent, quiet=1)
     rows = []
     print(f"load average at start: {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
     header = (
@@ -267,6 +294,7 @@ def main() -> int:
                 flush=True,
             )
     print(f"load average at end: {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
+    print_ratios(rows)
     if args.json:
         args.json.write_text(json.dumps(rows, indent=1))
     return 0

@@ -8,6 +8,7 @@ application with every command registered, for ``--help`` and for tests.
 
 from __future__ import annotations
 
+import os
 import sys
 import types
 from importlib import import_module
@@ -41,6 +42,10 @@ def _load(modules: set[str]) -> Any:
 
 def main() -> None:
     """Entry point of the ``ipmcfab`` console script."""
+    # ipmcfab uses no pydantic plugin, and looking for one scans the metadata of every
+    # installed package when the first model is built (16 ms of each command's start-up,
+    # measured). A user's own setting stands.
+    os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
     command = next((a for a in sys.argv[1:] if not a.startswith("-")), None)
     needed = {COMMAND_MODULES[command]} if command in COMMAND_MODULES else None
     _load(needed or set(COMMAND_MODULES.values()))()
