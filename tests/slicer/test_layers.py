@@ -71,3 +71,17 @@ def test_dropping_collinear_vertices_keeps_every_section() -> None:
     assert not kept.is_empty and kept.area == pytest.approx(sliver.area, rel=1e-9)
     assert plain.is_valid and shapely.get_num_coordinates(plain) == 5
     assert plain.area == pytest.approx(4.0, rel=1e-12)
+
+
+def test_a_prisms_sections_are_identical_to_the_last_bit() -> None:
+    # An irregular outline: its side walls are triangles whose diagonal edges cross each
+    # height at a new point, and manifold3d's cuts carry ~1e-14 mm of noise from height to
+    # height. Identical sections let the toolpath stage plan and order each layer once.
+    angles = np.linspace(0, 2 * math.pi, 23, endpoint=False)
+    radii = 5 + 1.7 * np.sin(3 * angles) + 0.3 * np.cos(7 * angles)
+    outline = shapely.Polygon(np.column_stack([radii * np.cos(angles), radii * np.sin(angles)]))
+    prism = trimesh.creation.extrude_polygon(outline.buffer(0), 3.0)
+    layers = slice_layers(prism, 0.1, 0.1)
+    first = layers.sections[0]
+    assert first.area == pytest.approx(outline.area, rel=1e-6)  # float32 vertices
+    assert all(shapely.equals_exact(first, s, tolerance=0.0) for s in layers.sections)

@@ -202,3 +202,37 @@ def test_gcode_does_not_depend_on_the_planning_threads() -> None:
     two = slice_part(sphere, MATERIAL, PRINTER, settings, threads=2)
     three = slice_part(sphere, MATERIAL, PRINTER, settings, threads=3)
     assert one.gcode == two.gcode == three.gcode
+
+
+def test_a_prisms_repeated_layers_are_ordered_as_each_would_be_alone() -> None:
+    # slice_part orders a layer once per distinct set of island plans and entry point; the
+    # oracle orders every layer afresh from where the previous one ended.
+    from ipmcfab.slicer.layers import slice_layers
+    from ipmcfab.slicer.pipeline import MIN_SEGMENT_MM
+    from ipmcfab.slicer.program import prime_line_mm
+    from ipmcfab.slicer.regions import layer_regions
+    from ipmcfab.slicer.toolpaths import order_layer, plan_islands
+
+    tube = trimesh.creation.annulus(r_min=1.0, r_max=3.2, height=1.5, sections=64)
+    settings = SliceSettings(layer_height_mm=0.1)
+    result = slice_part(tube, MATERIAL, PRINTER, settings)
+    nozzle, width = PRINTER.nozzle_diameter_mm, settings.width_mm(PRINTER.nozzle_diameter_mm)
+    layers = slice_layers(result.solid, settings.layer_height_mm, settings.first_layer_mm())
+    regions = layer_regions(layers, settings.solid_layers, True)
+    beads = (settings.min_bead_mm(nozzle), settings.max_bead_mm(nozzle), nozzle)
+    plans = plan_islands(regions, settings, width, beads)
+    position = prime_line_mm(settings)[-1]
+    assert len(result.layers) == len(regions) == 15
+    for reg, plan, got in zip(regions, plans, result.layers, strict=True):
+        alone = order_layer(reg, plan, settings, width, position)
+        paths = [p.without_short_segments(MIN_SEGMENT_MM) for p in alone.paths]
+        assert got.index == reg.index and got.top_z_mm == reg.top_z_mm
+        assert len(got.paths) == len(paths) and got.hops == alone.hops
+        for a, b in zip(got.paths, paths, strict=True):
+            assert a.role == b.role and np.array_equal(a.points, b.points)
+            assert np.array_equal(a.widths, b.widths)
+        for a, b in zip(got.travels, alone.travels, strict=True):
+            assert np.array_equal(a, b)
+        position = paths[-1].end
+    # and the layers did repeat: layer 5 is layer 3's paths, at its own height
+    assert result.layers[5].paths is result.layers[3].paths
