@@ -224,6 +224,27 @@ def run_cura(mesh: trimesh.Trimesh, work: Path) -> str:
     return out.read_text()
 
 
+#: What every run of the command pays before it reads the part: the interpreter, then the
+#: libraries ``ipmcfab slice`` needs (numpy, shapely, manifold3d, pydantic's models, typer).
+FLOOR = {
+    "python": "pass",
+    "python + libraries": "import numpy, shapely, manifold3d, typer, pydantic.main",
+}
+
+
+def print_floor(runs: int) -> None:
+    """Median wall and CPU time (s) of the start-up steps in :data:`FLOOR`."""
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}  # as the slice command asks
+    jobs = {
+        name: functools.partial(subprocess.run, [sys.executable, "-c", code], check=True, env=env)
+        for name, code in FLOOR.items()
+    }
+    results = timed_rounds({k: (lambda j=j: str(j())) for k, j in jobs.items()}, runs)
+    print("\nstart-up floor (median)")
+    for name, (wall, cpu, _) in results.items():
+        print(f"{name:<20} wall {wall:5.2f} s  cpu {cpu:5.2f} s")
+
+
 def print_ratios(rows: list[dict[str, object]]) -> None:
     """Per part, ipmcfab's times over PrusaSlicer's (the issue's bounds: command <= 1,
     in-process slice_part <= 0.5)."""
@@ -295,6 +316,7 @@ def main() -> int:
             )
     print(f"load average at end: {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
     print_ratios(rows)
+    print_floor(args.runs)
     if args.json:
         args.json.write_text(json.dumps(rows, indent=1))
     return 0
