@@ -259,7 +259,8 @@ def test_killing_record_at_random_moments_never_loses_or_doubles_a_trial(tmp_pat
     kills = landed_before_kill = 0
     acknowledged: dict[int, float] = {}
     speeds: list[float] = []
-    while kills < 25 and len(speeds) < 40:  # trials until enough kills have landed
+    # trials until enough kills have landed; on a loaded machine fewer land per trial
+    while kills < 25 and len(speeds) < 120:
         i, speed = len(speeds), float(np.round(rng.uniform(-1, 2), 4))
         speeds.append(speed)
         suggest_trial(folder, CheapOptimizer)

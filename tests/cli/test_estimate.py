@@ -135,5 +135,6 @@ def test_cli_dynamics_alpha_is_the_dynamics_calibrated_alpha() -> None:
 
     assert DYNAMICS_ALPHA_N_PER_C == CALIBRATED_ALPHA
     r = run("crawler-lbbl")
-    # the line before the grip's verdict (a robot's last line)
-    assert "alpha beside the dynamics' 8.35 N/C" in r.stdout.splitlines()[-2]
+    lines = r.stdout.splitlines()
+    verdict = next(i for i, line in enumerate(lines) if line.startswith("grip: "))
+    assert "alpha beside the dynamics' 8.35 N/C" in lines[verdict - 1]
