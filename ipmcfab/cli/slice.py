@@ -45,7 +45,29 @@ def _info_lines(info: GcodeInfo) -> list[str]:
         f"(filament feed {info.max_filament_feed_mm_s:.3f} mm/s)",
         f"  retractions         {info.retractions}",
         *_left_out_lines(info),
+        *_tool_lines(info),
     ]
+
+
+def _tool_lines(info: GcodeInfo) -> list[str]:
+    """Per-tool lines of a multi-tool program (none for one tool)."""
+    if not info.tools:
+        return []
+    lines = [
+        f"  tool changes        {info.tool_changes} ({info.max_tool_changes_per_layer} per "
+        "layer at most)"
+    ]
+    for t in info.tools:
+        mass = "-" if t.filament_g is None else f"{t.filament_g:.3f} g"
+        standby = "-" if t.standby_temp_c is None else f"{t.standby_temp_c:g} C"
+        lines.append(
+            f"  T{t.tool}                  part {t.part_mm3:.1f} mm^3, tower/prime "
+            f"{t.auxiliary_mm3:.1f} mm^3, filament {t.filament_mm:.1f} mm ({mass}); "
+            f"{t.estimated_time_s / 60:.1f} min moving, reheat waits <= "
+            f"{t.reheat_wait_s / 60:.1f} min; {t.max_nozzle_temp_c:g} C, standby {standby}; "
+            f"max flow {t.max_volumetric_flow_mm3_s:.3f} mm^3/s"
+        )
+    return lines
 
 
 def _left_out_lines(info: GcodeInfo) -> list[str]:
@@ -82,6 +104,17 @@ def slice_command(
         help="Refuse a part with features narrower than the minimum bead instead of leaving "
         "them out with a warning.",
     ),
+    mask_material: str = typer.Option(
+        None,
+        "--mask-material",
+        help="Print the electrode gaps with this mask material as tool T1 (e.g. fep-mask); "
+        "see docs/masking.md.",
+    ),
+    mask_mode: str = typer.Option(
+        "through-wall",
+        "--mask-mode",
+        help="With --mask-material: 'through-wall' (an insulating strip) or 'skin'.",
+    ),
 ) -> None:
     """Slice a part (or each distinct part of a robot) into G-code for the printer.
 
@@ -94,9 +127,24 @@ def slice_command(
     if preview is not None and preview.is_dir():  # before minutes of slicing, not after
         raise SliceError(f"--preview {preview} is a folder: give a file name ending in .png")
     with progress_bar("slicing", enabled=not quiet) as progress:
-        job = slice_input(
-            source, material, printer, layer_height_mm, tuple(set_), progress, strict=strict
-        )
+        if mask_material is None:
+            job: Any = slice_input(
+                source, material, printer, layer_height_mm, tuple(set_), progress, strict=strict
+            )
+        else:  # the mask modules load only when a mask is asked for
+            from ipmcfab.slicer.maskjobs import slice_masked_input
+
+            job = slice_masked_input(
+                source,
+                mask_material,
+                material,
+                printer,
+                layer_height_mm,
+                tuple(set_),
+                progress,
+                strict,
+                _mask_mode(mask_mode),
+            )
     stem = Path(str(source)).stem
     # Everything (G-code and previews) is rendered first and written together, so a bad
     # --preview path leaves no new G-code behind either.
@@ -106,9 +154,13 @@ def slice_command(
             png = preview if not job.is_robot else preview.with_name(f"{preview.stem}-{r.name}.png")
             if png.is_dir():
                 raise SliceError(f"--preview {png} is a folder: give a file name ending in .png")
-            pngs[png] = preview_png(
-                r.layers, f"{r.name}: {job.material.name} on {job.printer.name}"
-            )
+            title = f"{r.name}: {job.material.name} on {job.printer.name}"
+            if mask_material is None:
+                pngs[png] = preview_png(r.layers, title)
+            else:
+                from ipmcfab.slicer.maskjobs import masked_preview_png
+
+                pngs[png] = masked_preview_png(r, f"{title}, mask {job.mask.name} (T1)")
     files: list[tuple[Path, str]] = []
     if job.is_robot:
         folder = Path(out) if out is not None else Path(f"{stem}-gcode")
@@ -139,6 +191,12 @@ def slice_command(
         typer.echo(f"wrote {path}  ({r.name}, {job.material.name} on {job.printer.name})")
         for line in _info_lines(info):
             typer.echo(line)
+
+
+def _mask_mode(text: str) -> Any:
+    if text not in ("through-wall", "skin"):
+        raise SliceError(f"mask_mode {text!r}: choose 'through-wall' or 'skin'", field="mask_mode")
+    return text
 
 
 @app.command("gcode-info")

@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 from ipmcfab.errors import SliceError
 from ipmcfab.slicer.flow import filament_area_mm2
 
-__all__ = ["Moves", "GcodeInfo", "parse_moves", "analyze_gcode", "AUXILIARY_ROLES"]
+__all__ = ["Moves", "GcodeInfo", "ToolInfo", "parse_moves", "analyze_gcode", "AUXILIARY_ROLES"]
 
 
 #: Largest magnitude of a number in a command (mm, mm/min, deg C). assumption: a kilometre;
@@ -57,6 +57,9 @@ _LEFT_OUT = re.compile(r"^;\s*(left_out_(?:mm2|mm3|layers|bbox_mm))\s*=(.*)$")
 _HEADER = re.compile(
     r"^;\s*(filament_diameter(?:_mm)?|density_g_cm3|filament_density)\s*=\s*([0-9.]+)"
 )
+#: ipmcfab's two-tool header: ``; tool_density_g_cm3 = 0:2,1:2.15`` and the heating rate.
+_TOOL_HEADER = re.compile(r"^;\s*(tool_density_g_cm3|heat_rate_c_per_s)\s*=\s*(\S+)")
+_TOOL = re.compile(r"^T(\d+)$")
 
 
 @dataclass(frozen=True)
@@ -77,6 +80,7 @@ class Moves:
     feed_mm_s: NDArray[np.float64]
     role: NDArray[np.int64]
     roles: tuple[str, ...]
+    tool: NDArray[np.int64] | None = None
 
     @property
     def xy_length_mm(self) -> NDArray[np.float64]:
@@ -90,6 +94,32 @@ class Moves:
             [any(a in r.lower() for a in AUXILIARY_ROLES) for r in self.roles] or [False]
         )
         return np.asarray(aux[self.role], dtype=bool)
+
+
+@dataclass(frozen=True)
+class ToolInfo:
+    """What one tool (``T<n>``) of a multi-tool program does (as :class:`GcodeInfo`'s fields).
+
+    changes_into : tool changes that select it. layers : layers it extrudes in.
+    standby_temp_c : lowest set point it was given while another tool printed (None: never).
+    reheat_wait_s : upper bound of its ``M109`` waits, from its set point before each wait at
+        the header's ``heat_rate_c_per_s`` (it may not have cooled all the way).
+    """
+
+    tool: int
+    layers: int
+    filament_mm: float
+    filament_mm3: float
+    filament_g: float | None
+    part_mm3: float
+    auxiliary_mm3: float
+    estimated_time_s: float
+    max_nozzle_temp_c: float
+    standby_temp_c: float | None
+    max_volumetric_flow_mm3_s: float
+    max_filament_feed_mm_s: float
+    changes_into: int
+    reheat_wait_s: float
 
 
 @dataclass(frozen=True)
@@ -119,10 +149,17 @@ class GcodeInfo:
     left_out_mm3: float | None = None
     left_out_layers: tuple[int, int] | None = None
     left_out_bbox_mm: tuple[float, ...] | None = None
+    tools: tuple[ToolInfo, ...] | None = None
+    tool_changes: int | None = None
+    max_tool_changes_per_layer: int | None = None
 
     def as_dict(self) -> dict[str, Any]:
-        """Plain dict for JSON output."""
-        return asdict(self)
+        """Plain dict for JSON output (the tool fields only for a multi-tool program)."""
+        out = asdict(self)
+        if self.tools is None:
+            for key in ("tools", "tool_changes", "max_tool_changes_per_layer"):
+                out.pop(key)
+        return out
 
 
 def parse_moves(text: str) -> tuple[Moves, dict[str, Any]]:
@@ -140,6 +177,12 @@ def parse_moves(text: str) -> tuple[Moves, dict[str, Any]]:
     x = y = z = e = 0.0
     feed = 0.0
     abs_xyz, abs_e = True, True
+    tool = 0
+    setpoint: dict[int, float] = {}
+    standby: dict[int, float] = {}
+    waits: dict[int, float] = {}
+    hottest: dict[int, float] = {}
+    changes: list[tuple[int, float]] = []  # (tool selected, z at the change)
     for number, raw in enumerate(text.splitlines(), start=1):
         line = raw.strip()
         if not line:
@@ -156,6 +199,9 @@ def parse_moves(text: str) -> tuple[Moves, dict[str, Any]]:
                 m = _LEFT_OUT.match(line)
                 if m:
                     left_out.setdefault(m.group(1), m.group(2).strip())
+                m = _TOOL_HEADER.match(line)
+                if m:
+                    facts.setdefault(m.group(1), m.group(2))
             continue
         code = line.split(";", 1)[0].upper()
         head = code.split(None, 1)[0] if code else ""
@@ -171,7 +217,7 @@ def parse_moves(text: str) -> tuple[Moves, dict[str, Any]]:
                 e = value if abs_e else e + value
             if "F" in words:
                 feed = words["F"] / 60.0
-            rows.append((x, y, z, nx, ny, nz, de, feed, role))
+            rows.append((x, y, z, nx, ny, nz, de, feed, role, tool))
             x, y, z = nx, ny, nz
         elif head == "G92":
             words = _words(code[3:], number)
@@ -190,7 +236,21 @@ def parse_moves(text: str) -> tuple[Moves, dict[str, Any]]:
             temp = words.get("S", words.get("R", 0.0))
             key = "max_bed_temp_c" if head in ("M140", "M190") else "max_nozzle_temp_c"
             facts[key] = max(facts[key], temp)
-    arr = np.array(rows, dtype=float).reshape(-1, 9)
+            if head in ("M104", "M109"):
+                which = int(words.get("T", tool))
+                if head == "M109":
+                    rise = max(0.0, temp - setpoint.get(which, temp))
+                    waits[which] = waits.get(which, 0.0) + rise
+                elif "T" in words and 0 < temp < hottest.get(which, math.inf):
+                    standby[which] = min(standby.get(which, temp), temp)
+                setpoint[which] = temp
+                hottest[which] = max(hottest.get(which, 0.0), temp)
+        elif _TOOL.match(head):
+            new = int(head[1:])
+            if new != tool:
+                changes.append((new, z))
+            tool = new
+    arr = np.array(rows, dtype=float).reshape(-1, 10)
     moves = Moves(
         x0=arr[:, 0],
         y0=arr[:, 1],
@@ -202,7 +262,12 @@ def parse_moves(text: str) -> tuple[Moves, dict[str, Any]]:
         feed_mm_s=arr[:, 7],
         role=arr[:, 8].astype(np.int64),
         roles=tuple(sorted(roles, key=roles.__getitem__)),
+        tool=arr[:, 9].astype(np.int64),
     )
+    facts["tool_changes"] = changes
+    facts["standby"] = standby
+    facts["reheat_rise_c"] = waits
+    facts["tool_max_c"] = hottest
     if left_out:
         facts["left_out"] = _left_out(left_out)
     return moves, facts
@@ -265,6 +330,9 @@ def analyze_gcode(
     filament = float(moves.de.sum())
     retract = (moves.de < 0) & (xy == 0)
     part = float(moves.de[~moves.auxiliary & (xy > 0)].sum()) * area
+    tools = _tool_infos(moves, facts, t, flow, feed, printing, area, xy)
+    changes = facts["tool_changes"]
+    per_layer = [c for c in np.unique(np.round([z for _, z in changes], 4), return_counts=True)[1]]
     return GcodeInfo(
         layers=layers,
         filament_mm=filament,
@@ -281,4 +349,67 @@ def analyze_gcode(
         retractions=int(retract.sum()),
         filament_diameter_mm=float(dia),
         **(facts.get("left_out") or {}),
+        tools=tools,
+        tool_changes=None if tools is None else len(changes),
+        max_tool_changes_per_layer=None if tools is None else int(max(per_layer, default=0)),
     )
+
+
+def _tool_densities(text: str | None) -> dict[int, float]:
+    out: dict[int, float] = {}
+    for item in (text or "").split(","):
+        key, _, value = item.partition(":")
+        with contextlib.suppress(ValueError):
+            density = float(value)
+            if 0 < density <= 5:
+                out[int(key)] = density
+    return out
+
+
+def _tool_infos(
+    moves: Moves,
+    facts: dict[str, Any],
+    t: NDArray[np.float64],
+    flow: NDArray[np.float64],
+    feed: NDArray[np.float64],
+    printing: NDArray[np.bool_],
+    area: float,
+    xy: NDArray[np.float64],
+) -> tuple[ToolInfo, ...] | None:
+    """Per-tool figures of a program that selects more than one tool, else None."""
+    assert moves.tool is not None
+    used = sorted({int(v) for v in np.unique(moves.tool)} | {c for c, _ in facts["tool_changes"]})
+    if len(used) < 2:
+        return None
+    densities = _tool_densities(facts.get("tool_density_g_cm3"))
+    try:
+        rate = float(facts.get("heat_rate_c_per_s", "nan"))
+    except ValueError:
+        rate = math.nan
+    out = []
+    aux = moves.auxiliary
+    for n in used:
+        mine = moves.tool == n
+        filament = float(moves.de[mine].sum())
+        density = densities.get(n)
+        rise = facts["reheat_rise_c"].get(n, 0.0)
+        extruding = mine & printing
+        out.append(
+            ToolInfo(
+                tool=n,
+                layers=len(np.unique(np.round(moves.z1[extruding], 4))),
+                filament_mm=filament,
+                filament_mm3=filament * area,
+                filament_g=None if density is None else filament * area * density / 1000.0,
+                part_mm3=float(moves.de[mine & ~aux & (xy > 0)].sum()) * area,
+                auxiliary_mm3=float(moves.de[mine & aux & (xy > 0)].sum()) * area,
+                estimated_time_s=float(t[mine].sum()),
+                max_nozzle_temp_c=facts["tool_max_c"].get(n, 0.0),
+                standby_temp_c=facts["standby"].get(n),
+                max_volumetric_flow_mm3_s=float(flow[mine].max()) if mine.any() else 0.0,
+                max_filament_feed_mm_s=float(feed[mine].max()) if mine.any() else 0.0,
+                changes_into=sum(1 for c, _ in facts["tool_changes"] if c == n),
+                reheat_wait_s=rise / rate if rate > 0 else math.nan,
+            )
+        )
+    return tuple(out)

@@ -13,7 +13,7 @@ import numpy as np
 
 from ipmcfab.slicer.paths import LayerPaths
 
-__all__ = ["preview_png", "preview_layers", "ROLE_COLOURS"]
+__all__ = ["preview_png", "preview_layers", "ROLE_COLOURS", "MASK_COLOUR"]
 
 ROLE_COLOURS = {
     "external_perimeter": "#1f4e9c",
@@ -31,8 +31,21 @@ def preview_layers(count: int, n_layers: int) -> list[int]:
     return sorted({int(round(v)) for v in np.linspace(0, n_layers - 1, min(count, n_layers))})
 
 
-def preview_png(layers: Sequence[LayerPaths], title: str, count: int = 4) -> bytes:
-    """Render ``count`` layers of ``layers`` as one PNG; returns the file's bytes."""
+#: Colour of the mask tool's (T1) beads in a two-tool preview, every role alike.
+MASK_COLOUR = "#d62728"
+
+
+def preview_png(
+    layers: Sequence[LayerPaths],
+    title: str,
+    count: int = 4,
+    tools: Sequence[Sequence[int]] | None = None,
+) -> bytes:
+    """Render ``count`` layers of ``layers`` as one PNG; returns the file's bytes.
+
+    tools : per layer, the tool of each path (two-tool prints): T0's beads keep the role
+    colours, T1's (the mask) are drawn in :data:`MASK_COLOUR`.
+    """
     # matplotlib takes a third of a second to import: only a slice that asks for a picture
     # should pay for it.
     import matplotlib
@@ -46,14 +59,15 @@ def preview_png(layers: Sequence[LayerPaths], title: str, count: int = 4) -> byt
     axes = np.atleast_1d(axes)
     for ax, index in zip(axes, chosen, strict=False):
         layer = layers[index]
-        for role, colour in ROLE_COLOURS.items():
-            segs = [
-                np.stack([p.points[:-1], p.points[1:]], axis=1)
-                for p in layer.paths
-                if p.role == role
-            ]
+        of = list(tools[index]) if tools is not None else [0] * len(layer.paths)
+        groups = [(0, role, colour) for role, colour in ROLE_COLOURS.items()]
+        if tools is not None:
+            groups += [(1, role, MASK_COLOUR) for role in ROLE_COLOURS]
+        for tool, role, colour in groups:
+            mine = [p for p, t in zip(layer.paths, of, strict=True) if p.role == role and t == tool]
+            segs = [np.stack([p.points[:-1], p.points[1:]], axis=1) for p in mine]
             if segs:
-                widths = np.concatenate([p.widths for p in layer.paths if p.role == role])
+                widths = np.concatenate([p.widths for p in mine])
                 ax.add_collection(
                     LineCollection(
                         list(np.concatenate(segs)),
@@ -82,6 +96,8 @@ def preview_png(layers: Sequence[LayerPaths], title: str, count: int = 4) -> byt
         plt.Line2D([], [], color=c, lw=2, label=r.replace("_", " "))
         for r, c in ROLE_COLOURS.items()
     ]
+    if tools is not None:
+        handles.append(plt.Line2D([], [], color=MASK_COLOUR, lw=2, label="mask (T1)"))
     handles.append(plt.Line2D([], [], color="0.45", lw=1, ls="--", label="travel"))
     handles.append(plt.Line2D([], [], color="0.45", lw=1, ls=":", label="lifted travel"))
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8, frameon=False)

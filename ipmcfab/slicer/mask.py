@@ -1,0 +1,268 @@
+"""Where the mask goes: the electrode gaps of a part, as a region of every layer.
+
+A part knows its electrode gaps (:func:`~ipmcfab.process.segmentation.segment`: each cut's
+centreline and width). In each layer, every cut crossing the layer gives a **strip**, printed by
+the mask tool (T1); the rest of the section stays with the precursor (T0).
+
+Two modes (``MaskPlan.mode``):
+
+- ``through-wall`` (default): the strip runs through the whole wall, from the gap on one face
+  to the wall's other face (to the matching gap there when it has one). The strip is mask
+  polymer, which never converts and takes no Pt, so it insulates the regions ionically and
+  electronically, and its width is the gap width: the hydrolysis front cannot advance into it.
+- ``skin``: only a skin of depth ``s`` under each gap, ``s`` = the recipe's Pt penetration plus
+  the mask's margin, at least one bead. The precursor under the skin converts from the sides:
+  after the bath the front has moved ``D`` (the part's required depth plus the dwell advance,
+  :func:`front_distance_um`) from every wetted face, also sideways under the mask. The strip is
+  widened to ``g + 2 D``, so that a band of unconverted precursor at least the gap ``g`` wide
+  stays under it through the wall when both faces are masked (an ionically insulating strip,
+  and a bond line on unswollen precursor). For ``g`` = 0 this is the science review's rule
+  ``t + 2 x advance`` when the wall sets the time (D = t / 2 + advance); a part whose deepest
+  point is elsewhere (end blocks) sets a longer bath, so D, and the strip, are larger.
+
+The strip of one cut in one layer is the convex hull of the section's boundary within half a
+strip width of the cut (an arc of the face) and of the same arc on the wall's other face, cut to
+the section (through-wall) or to the skin band within ``s`` of the faces (skin); only the piece
+touching the cut is kept.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Literal
+
+import numpy as np
+import shapely
+from numpy.typing import NDArray
+from shapely.geometry import LineString, Point, Polygon
+from shapely.geometry.base import BaseGeometry
+from shapely.ops import nearest_points
+
+from ipmcfab.errors import SliceError
+from ipmcfab.slicer.regions import LayerRegions
+
+if TYPE_CHECKING:
+    from ipmcfab.geometry.part import Part
+    from ipmcfab.process.segmentation import Cut
+    from ipmcfab.specs.chemistry import ChemistryRecipe
+    from ipmcfab.specs.mask import MaskMaterial
+
+__all__ = [
+    "MaskMode",
+    "MASK_MODES",
+    "DEFAULT_MASK_MODE",
+    "MaskedGap",
+    "MaskPlan",
+    "plan_mask",
+    "front_distance_um",
+    "layer_strips",
+    "strip_in_layer",
+]
+
+MaskMode = Literal["through-wall", "skin"]
+MASK_MODES: tuple[MaskMode, ...] = ("through-wall", "skin")
+#: Default: through-wall. On the preset's 0.8 mm wall a printable skin (one 0.45 mm bead per
+#: face) on both faces is already the whole wall; the strip need not be widened (1 mm instead
+#: of 1 + 2 D); and the isolation does not rest on the (unverified) hydrolysis rate.
+DEFAULT_MASK_MODE: MaskMode = "through-wall"
+
+#: Step along a cut's centreline when it runs within a layer (mm): a cut that is not vertical
+#: gets one strip per step. assumption: a quarter of a bead, well under any strip width.
+_ALONG_STEP_MM = 0.1
+
+
+@dataclass(frozen=True)
+class MaskedGap:
+    """One printed gap: the regions it separates, the gap and strip widths (mm), its extent.
+
+    centreline_mm : (k, 3) the cut's centreline in the part's frame (mm).
+    """
+
+    between: tuple[str, str]
+    gap_width_mm: float
+    strip_width_mm: float
+    length_mm: float
+    centreline_mm: NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class MaskPlan:
+    """How the mask is printed on one part.
+
+    mode : "through-wall" or "skin". skin_depth_mm : depth of the skin (skin mode; mm), at
+    least one bead. recipe_skin_mm : Pt penetration + margin from the recipes (mm).
+    front_mm : hydrolysis front distance from every wetted face after the bath (mm).
+    widening_mm : added to each gap's width (mm): 0 through-wall, 2 x front_mm for a skin.
+    gaps : the printed gaps. mask : the material. hydrolysis_note : how front_mm was found.
+    """
+
+    mode: MaskMode
+    skin_depth_mm: float
+    recipe_skin_mm: float
+    front_mm: float
+    widening_mm: float
+    gaps: tuple[MaskedGap, ...]
+    mask: MaskMaterial
+    hydrolysis_note: str
+
+    @property
+    def strip_area_mm2(self) -> float:
+        """Face area the strips cover beyond the designed gaps (mm^2, one face per cut)."""
+        return float(sum((g.strip_width_mm - g.gap_width_mm) * g.length_mm for g in self.gaps))
+
+
+def front_distance_um(depth_um: float, recipe: ChemistryRecipe, temperature_c: float) -> float:
+    """How far the hydrolysis front has moved (um) when the part leaves the bath.
+
+    The bath lasts until the front reaches ``depth_um`` plus the recipe's dwell; the front keeps
+    moving during the dwell (linear model: rate x total time; parabolic: sqrt(k_p x total time)).
+    """
+    from ipmcfab.process.hydrolysis import hydrolysis_time
+
+    time = hydrolysis_time(depth_um, recipe.hydrolysis, temperature_c)
+    if time.model == "linear":
+        return float(time.rate_um_per_min * time.total_min)
+    k_p = time.rate_um_per_min * recipe.hydrolysis.parabolic_reference_depth_um
+    return float(np.sqrt(k_p * time.total_min))
+
+
+def plan_mask(
+    part: Part,
+    mask: MaskMaterial,
+    recipe: ChemistryRecipe,
+    mode: MaskMode = DEFAULT_MASK_MODE,
+    bead_mm: float = 0.45,
+    temperature_c: float | None = None,
+) -> MaskPlan:
+    """Plan the mask of ``part``: which gaps, how wide, how deep.
+
+    bead_mm : the slicer's bead width (the skin is at least one bead). temperature_c : bath
+    temperature (default the recipe's reference). Raises SliceError for a part with no gap.
+    """
+    from ipmcfab.process.depth import penetration_depth
+    from ipmcfab.process.segmentation import segment
+
+    if mode not in MASK_MODES:
+        raise SliceError(f"mask_mode {mode!r}: choose {' or '.join(MASK_MODES)}", field="mask_mode")
+    cuts: Sequence[Cut] = segment(part, recipe.segmentation.gap_width_mm).cuts
+    if not cuts:
+        raise SliceError(
+            f"part {part.name!r} has no electrode gap to mask: it has one electrode region "
+            "per face",
+            field="mask_material",
+        )
+    temp = recipe.hydrolysis.reference_temperature_c if temperature_c is None else temperature_c
+    depth = penetration_depth(part.mesh)
+    front_mm = front_distance_um(depth.depth_mm * 1e3, recipe, temp) * 1e-3
+    recipe_skin = (recipe.plating.pt_penetration_um + mask.masking.skin_margin_um) * 1e-3
+    skin = max(recipe_skin, bead_mm)
+    widening = 0.0 if mode == "through-wall" else 2.0 * front_mm
+    gaps = tuple(
+        MaskedGap(c.between, c.width_mm, c.width_mm + widening, c.length_mm, c.centreline_mm)
+        for c in cuts
+    )
+    note = (
+        f"front {front_mm:.3f} mm after the bath: required depth {depth.depth_mm:.3f} mm "
+        f"(the whole part's deepest point) plus the {recipe.hydrolysis.dwell_min:g} min dwell "
+        f"at {temp:g} C ({recipe.hydrolysis.model} model)"
+    )
+    return MaskPlan(mode, skin, recipe_skin, front_mm, widening, gaps, mask, note)
+
+
+def _crossings(centreline: NDArray[np.float64], z_lo: float, z_hi: float) -> list[np.ndarray]:
+    """(2,) points where ``centreline`` (k, 3) passes through the slab z_lo..z_hi (mm)."""
+    z_mid = 0.5 * (z_lo + z_hi)
+    points: list[np.ndarray] = []
+    for a, b in zip(centreline[:-1], centreline[1:], strict=True):
+        lo, hi = min(a[2], b[2]), max(a[2], b[2])
+        if hi < z_lo or lo > z_hi:
+            continue
+        if hi - lo < 1e-9:  # a stretch within the layer: step along it
+            n = max(1, int(np.ceil(np.linalg.norm(b[:2] - a[:2]) / _ALONG_STEP_MM)))
+            points.extend(a[:2] + (b[:2] - a[:2]) * t for t in np.linspace(0, 1, n + 1))
+            continue
+        if lo <= z_mid <= hi:
+            t = (z_mid - a[2]) / (b[2] - a[2])
+            points.append(a[:2] + t * (b[:2] - a[:2]))
+    return points
+
+
+def _arc(boundary: BaseGeometry, point: Point, half_width_mm: float) -> BaseGeometry:
+    """The part of ``boundary`` within ``half_width_mm`` of ``point``."""
+    return shapely.intersection(boundary, point.buffer(half_width_mm, quad_segs=32))
+
+
+def _inward_normal(section: BaseGeometry, boundary: BaseGeometry, on: Point) -> np.ndarray:
+    """(2,) unit normal of the section's boundary at ``on`` pointing into the material."""
+    ring = min(shapely.get_parts(boundary), key=lambda r: r.distance(on))
+    s, length, step = ring.project(on), ring.length, 0.05
+    a = np.array(ring.interpolate((s - step) % length).coords[0])
+    b = np.array(ring.interpolate((s + step) % length).coords[0])
+    t = b - a
+    n = np.array([-t[1], t[0]]) / max(float(np.hypot(*t)), 1e-12)
+    probe = Point(np.array(on.coords[0]) + 1e-3 * n)
+    return n if section.contains(probe) else -n
+
+
+def strip_in_layer(
+    section: BaseGeometry,
+    point_xy: np.ndarray,
+    strip_width_mm: float,
+    mode: MaskMode,
+    skin_depth_mm: float,
+    skin_band: BaseGeometry | None = None,
+) -> BaseGeometry:
+    """The strip of one gap through ``section`` at ``point_xy`` (a point on the face, mm)."""
+    boundary = section.boundary
+    on = nearest_points(boundary, Point(point_xy))[0]
+    normal = _inward_normal(section, boundary, on)
+    x0 = np.array(on.coords[0])
+    far = x0 + normal * (4.0 * max(section.bounds[2] - section.bounds[0], 1.0))
+    ray = LineString([x0 + 1e-3 * normal, far])
+    hits = shapely.intersection(ray, boundary)
+    crossing = [np.array(p.coords[0]) for p in shapely.get_parts(hits) if not p.is_empty]
+    across = min(crossing, key=lambda c: float(np.hypot(*(c - x0)))) if crossing else x0
+    half = 0.5 * strip_width_mm
+    arcs = shapely.union(_arc(boundary, on, half), _arc(boundary, Point(across), half))
+    hull = shapely.convex_hull(arcs)
+    if mode == "skin":
+        band = skin_band if skin_band is not None else _skin_band(section, skin_depth_mm)
+        region = shapely.intersection(hull, band)
+        anchor = Point(x0 + normal * min(0.5 * skin_depth_mm, 1e-2))
+    else:
+        region = shapely.intersection(hull, section)
+        anchor = Point(0.5 * (x0 + across))
+    pieces = [p for p in shapely.get_parts(region) if isinstance(p, Polygon) and p.area > 0]
+    touching = [p for p in pieces if p.distance(anchor) < 1e-6]
+    return shapely.union_all(touching) if touching else shapely.Polygon()
+
+
+def _skin_band(section: BaseGeometry, depth_mm: float) -> BaseGeometry:
+    return shapely.difference(section, section.buffer(-depth_mm, quad_segs=16))
+
+
+def layer_strips(
+    plan: MaskPlan, regions: Sequence[LayerRegions], offset_mm: NDArray[np.float64]
+) -> list[BaseGeometry]:
+    """The mask region of every layer (bed coordinates, mm).
+
+    offset_mm : (3,) translation from the part's frame to the bed (the slicer's placement).
+    """
+    strips: list[BaseGeometry] = []
+    for reg in regions:
+        section = shapely.union_all(list(reg.islands))
+        z_hi = reg.top_z_mm - float(offset_mm[2])
+        z_lo = z_hi - reg.height_mm
+        band = _skin_band(section, plan.skin_depth_mm) if plan.mode == "skin" else None
+        pieces = []
+        for gap in plan.gaps:
+            for p in _crossings(gap.centreline_mm, z_lo, z_hi):
+                xy = p + offset_mm[:2]
+                pieces.append(
+                    strip_in_layer(
+                        section, xy, gap.strip_width_mm, plan.mode, plan.skin_depth_mm, band
+                    )
+                )
+        strips.append(shapely.union_all(pieces) if pieces else shapely.Polygon())
+    return strips

@@ -1,0 +1,82 @@
+"""``ipmcfab slice --mask-material NAME``: what a user names, sliced for two tools.
+
+Loaded only when a mask is asked for, so a plain ``ipmcfab slice`` imports nothing more.
+The input must be a part with electrode regions (a shape or robot spec, a preset, or a mesh
+with face groups); ``--set`` is routed as for :func:`~ipmcfab.slicer.jobs.slice_input`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from ipmcfab.errors import PrintabilityError
+from ipmcfab.progress import ProgressCallback
+from ipmcfab.slicer.jobs import route_overrides
+from ipmcfab.slicer.mask import DEFAULT_MASK_MODE, MaskMode, plan_mask
+from ipmcfab.slicer.masked import MaskedSliceResult, slice_masked
+from ipmcfab.slicer.preview import preview_png
+from ipmcfab.slicer.settings import SliceSettings, settings_from_overrides
+from ipmcfab.specs.mask import MaskMaterial, load_mask_material
+from ipmcfab.specs.materials import Material, load_material
+from ipmcfab.specs.printer import Printer, load_printer
+
+__all__ = ["MaskedSliceJob", "slice_masked_input", "masked_preview_png", "MASK_RECIPE"]
+
+#: The chemistry recipe whose Pt penetration, gap width and hydrolysis the mask plan reads.
+MASK_RECIPE = "carrico2019"
+
+
+@dataclass(frozen=True)
+class MaskedSliceJob:
+    """One masked ``ipmcfab slice`` run: one result per distinct part."""
+
+    source: str
+    is_robot: bool
+    results: tuple[MaskedSliceResult, ...]
+    material: Material
+    mask: MaskMaterial
+    printer: Printer
+    settings: SliceSettings
+
+
+def slice_masked_input(
+    source: str | Path,
+    mask_material: str,
+    material: str = "xr-resin",
+    printer: str = "ipmc-printer",
+    layer_height_mm: float | None = None,
+    overrides: tuple[str, ...] = (),
+    progress: ProgressCallback | None = None,
+    strict: bool = False,
+    mask_mode: MaskMode = DEFAULT_MASK_MODE,
+    recipe: str = MASK_RECIPE,
+) -> MaskedSliceJob:
+    """Load ``source`` and slice each distinct part with ``mask_material`` on its gaps."""
+    from ipmcfab.geometry import Assembly, load_input
+    from ipmcfab.specs.chemistry import load_chemistry_recipe
+
+    routed = route_overrides(tuple(overrides))
+    mask = load_mask_material(mask_material)
+    mat = load_material(material, routed.material)
+    prn = load_printer(printer, routed.printer)
+    chemistry = load_chemistry_recipe(recipe)
+    settings = settings_from_overrides(routed.settings, layer_height_mm=layer_height_mm)
+    loaded = load_input(source, routed.spec)
+    is_robot = isinstance(loaded, Assembly)
+    parts = list(loaded.parts.values()) if isinstance(loaded, Assembly) else [loaded]
+    bead = settings.width_mm(prn.nozzle_diameter_mm)
+    results = []
+    for part in parts:
+        plan = plan_mask(part, mask, chemistry, mask_mode, bead)
+        try:
+            results.append(slice_masked(part, mat, plan, prn, settings, progress, strict=strict))
+        except PrintabilityError as exc:
+            raise PrintabilityError(f"{part.name} on {prn.name}: {exc}", field=exc.field) from exc
+    return MaskedSliceJob(str(source), is_robot, tuple(results), mat, mask, prn, settings)
+
+
+def masked_preview_png(result: MaskedSliceResult, title: str) -> bytes:
+    """The toolpath preview of a masked print, the mask's beads in their own colour."""
+    flat = result.flat_layers()
+    return preview_png([lp for lp, _ in flat], title, tools=[tools for _, tools in flat])
