@@ -132,7 +132,7 @@ def slice_command(
                 source, material, printer, layer_height_mm, tuple(set_), progress, strict=strict
             )
         else:  # the mask modules load only when a mask is asked for
-            from ipmcfab.slicer.maskjobs import slice_masked_input
+            from ipmcfab.workflow.masked_slice import slice_masked_input
 
             job = slice_masked_input(
                 source,
@@ -158,7 +158,7 @@ def slice_command(
             if mask_material is None:
                 pngs[png] = preview_png(r.layers, title)
             else:
-                from ipmcfab.slicer.maskjobs import masked_preview_png
+                from ipmcfab.workflow.masked_slice import masked_preview_png
 
                 pngs[png] = masked_preview_png(r, f"{title}, mask {job.mask.name} (T1)")
     files: list[tuple[Path, str]] = []

@@ -1,7 +1,8 @@
 """Where the mask goes: the electrode gaps of a part, as a region of every layer.
 
 A part knows its electrode gaps (:func:`~ipmcfab.process.segmentation.segment`: each cut's
-centreline and width). In each layer, every cut crossing the layer gives a **strip**, printed by
+centreline and width; :func:`~ipmcfab.process.masking.plan_mask` sizes them into a
+:class:`MaskPlan`). In each layer, every cut crossing the layer gives a **strip**, printed by
 the mask tool (T1); the rest of the section stays with the precursor (T0).
 
 Two modes (``MaskPlan.mode``):
@@ -13,12 +14,13 @@ Two modes (``MaskPlan.mode``):
 - ``skin``: only a skin of depth ``s`` under each gap, ``s`` = the recipe's Pt penetration plus
   the mask's margin, at least one bead. The precursor under the skin converts from the sides:
   after the bath the front has moved ``D`` (the part's required depth plus the dwell advance,
-  :func:`front_distance_um`) from every wetted face, also sideways under the mask. The strip is
-  widened to ``g + 2 D``, so that a band of unconverted precursor at least the gap ``g`` wide
-  stays under it through the wall when both faces are masked (an ionically insulating strip,
-  and a bond line on unswollen precursor). For ``g`` = 0 this is the science review's rule
-  ``t + 2 x advance`` when the wall sets the time (D = t / 2 + advance); a part whose deepest
-  point is elsewhere (end blocks) sets a longer bath, so D, and the strip, are larger.
+  :func:`~ipmcfab.process.masking.front_distance_um`) from every wetted face, also sideways
+  under the mask. The strip is widened to ``g + 2 D``, so that a band of unconverted precursor
+  at least the gap ``g`` wide stays under it through the wall when both faces are masked (an
+  ionically insulating strip, and a bond line on unswollen precursor). For ``g`` = 0 this is
+  the science review's rule ``t + 2 x advance`` when the wall sets the time (D = t / 2 +
+  advance); a part whose deepest point is elsewhere (end blocks) sets a longer bath, so D, and
+  the strip, are larger.
 
 The strip of one cut in one layer is the convex hull of the section's boundary within half a
 strip width of the cut (an arc of the face) and of the same arc on the wall's other face, cut to
@@ -39,13 +41,9 @@ from shapely.geometry import LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 from shapely.ops import nearest_points
 
-from ipmcfab.errors import SliceError
 from ipmcfab.slicer.regions import LayerRegions
 
 if TYPE_CHECKING:
-    from ipmcfab.geometry.part import Part
-    from ipmcfab.process.segmentation import Cut
-    from ipmcfab.specs.chemistry import ChemistryRecipe
     from ipmcfab.specs.mask import MaskMaterial
 
 __all__ = [
@@ -54,8 +52,6 @@ __all__ = [
     "DEFAULT_MASK_MODE",
     "MaskedGap",
     "MaskPlan",
-    "plan_mask",
-    "front_distance_um",
     "layer_strips",
     "strip_in_layer",
 ]
@@ -110,64 +106,6 @@ class MaskPlan:
     def strip_area_mm2(self) -> float:
         """Face area the strips cover beyond the designed gaps (mm^2, one face per cut)."""
         return float(sum((g.strip_width_mm - g.gap_width_mm) * g.length_mm for g in self.gaps))
-
-
-def front_distance_um(depth_um: float, recipe: ChemistryRecipe, temperature_c: float) -> float:
-    """How far the hydrolysis front has moved (um) when the part leaves the bath.
-
-    The bath lasts until the front reaches ``depth_um`` plus the recipe's dwell; the front keeps
-    moving during the dwell (linear model: rate x total time; parabolic: sqrt(k_p x total time)).
-    """
-    from ipmcfab.process.hydrolysis import hydrolysis_time
-
-    time = hydrolysis_time(depth_um, recipe.hydrolysis, temperature_c)
-    if time.model == "linear":
-        return float(time.rate_um_per_min * time.total_min)
-    k_p = time.rate_um_per_min * recipe.hydrolysis.parabolic_reference_depth_um
-    return float(np.sqrt(k_p * time.total_min))
-
-
-def plan_mask(
-    part: Part,
-    mask: MaskMaterial,
-    recipe: ChemistryRecipe,
-    mode: MaskMode = DEFAULT_MASK_MODE,
-    bead_mm: float = 0.45,
-    temperature_c: float | None = None,
-) -> MaskPlan:
-    """Plan the mask of ``part``: which gaps, how wide, how deep.
-
-    bead_mm : the slicer's bead width (the skin is at least one bead). temperature_c : bath
-    temperature (default the recipe's reference). Raises SliceError for a part with no gap.
-    """
-    from ipmcfab.process.depth import penetration_depth
-    from ipmcfab.process.segmentation import segment
-
-    if mode not in MASK_MODES:
-        raise SliceError(f"mask_mode {mode!r}: choose {' or '.join(MASK_MODES)}", field="mask_mode")
-    cuts: Sequence[Cut] = segment(part, recipe.segmentation.gap_width_mm).cuts
-    if not cuts:
-        raise SliceError(
-            f"part {part.name!r} has no electrode gap to mask: it has one electrode region "
-            "per face",
-            field="mask_material",
-        )
-    temp = recipe.hydrolysis.reference_temperature_c if temperature_c is None else temperature_c
-    depth = penetration_depth(part.mesh)
-    front_mm = front_distance_um(depth.depth_mm * 1e3, recipe, temp) * 1e-3
-    recipe_skin = (recipe.plating.pt_penetration_um + mask.masking.skin_margin_um) * 1e-3
-    skin = max(recipe_skin, bead_mm)
-    widening = 0.0 if mode == "through-wall" else 2.0 * front_mm
-    gaps = tuple(
-        MaskedGap(c.between, c.width_mm, c.width_mm + widening, c.length_mm, c.centreline_mm)
-        for c in cuts
-    )
-    note = (
-        f"front {front_mm:.3f} mm after the bath: required depth {depth.depth_mm:.3f} mm "
-        f"(the whole part's deepest point) plus the {recipe.hydrolysis.dwell_min:g} min dwell "
-        f"at {temp:g} C ({recipe.hydrolysis.model} model)"
-    )
-    return MaskPlan(mode, skin, recipe_skin, front_mm, widening, gaps, mask, note)
 
 
 def _crossings(centreline: NDArray[np.float64], z_lo: float, z_hi: float) -> list[np.ndarray]:

@@ -11,9 +11,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ipmcfab.errors import PrintabilityError
+from ipmcfab.process.masking import plan_mask
 from ipmcfab.progress import ProgressCallback
 from ipmcfab.slicer.jobs import route_overrides
-from ipmcfab.slicer.mask import DEFAULT_MASK_MODE, MaskMode, plan_mask
+from ipmcfab.slicer.mask import DEFAULT_MASK_MODE, MaskMode
 from ipmcfab.slicer.masked import MaskedSliceResult, slice_masked
 from ipmcfab.slicer.preview import preview_png
 from ipmcfab.slicer.settings import SliceSettings, settings_from_overrides
