@@ -1,0 +1,43 @@
+"""``ipmcfab slice --mask-material``: output, per-tool summary, and one-line refusals."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import trimesh
+from typer.testing import CliRunner
+
+from ipmcfab.cli import app
+
+runner = CliRunner()
+SMALL = ["--set", "height_mm=1", "--set", "pocket_height_mm=0.5", "--quiet"]
+
+
+def test_masked_slice_writes_two_tool_gcode(tmp_path: Path) -> None:
+    out = tmp_path / "a.gcode"
+    res = runner.invoke(
+        app, ["slice", "linear-actuator", "--mask-material", "fep-mask", "-o", str(out), *SMALL]
+    )
+    assert res.exit_code == 0, res.output
+    assert "tool changes        10 (1 per layer at most)" in res.output
+    info = runner.invoke(app, ["gcode-info", str(out), "--json"])
+    doc = json.loads(info.output)
+    assert [t["tool"] for t in doc["tools"]] == [0, 1]
+    assert doc["tools"][1]["standby_temp_c"] == 280
+
+
+def test_bad_mask_input_is_one_line_exit_2(tmp_path: Path) -> None:
+    stl = tmp_path / "box.stl"
+    trimesh.creation.box((5, 5, 1)).export(stl)
+    for args in (
+        ["linear-actuator", "--mask-material", "nope"],
+        ["linear-actuator", "--mask-material", "xr-resin"],
+        ["linear-actuator", "--mask-material", "fep-mask", "--mask-mode", "both"],
+        [str(stl), "--mask-material", "fep-mask"],
+    ):
+        res = runner.invoke(app, ["slice", *args, "-o", str(tmp_path / "x.gcode"), "--quiet"])
+        assert res.exit_code == 2, (args, res.output)
+        assert len(res.output.strip().splitlines()) == 1, res.output
+        assert "Traceback" not in res.output
+    assert not (tmp_path / "x.gcode").exists()
