@@ -45,12 +45,12 @@ def plan_mask(
     mask: MaskMaterial,
     recipe: ChemistryRecipe,
     mode: MaskMode = DEFAULT_MASK_MODE,
-    bead_mm: float = 0.45,
+    bead_mm: float = 0.25,
     temperature_c: float | None = None,
 ) -> MaskPlan:
     """Plan the mask of ``part``: which gaps, how wide, how deep.
 
-    bead_mm : the slicer's bead width (the skin is at least one bead). temperature_c : bath
+    bead_mm : the mask's bead width (the skin is at least one bead). temperature_c : bath
     temperature (default the recipe's reference). Raises SliceError for a part with no gap.
     """
     if mode not in MASK_MODES:

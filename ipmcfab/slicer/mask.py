@@ -58,9 +58,11 @@ __all__ = [
 
 MaskMode = Literal["through-wall", "skin"]
 MASK_MODES: tuple[MaskMode, ...] = ("through-wall", "skin")
-#: Default: through-wall. On the preset's 0.8 mm wall a printable skin (one 0.45 mm bead per
-#: face) on both faces is already the whole wall; the strip need not be widened (1 mm instead
-#: of 1 + 2 D); and the isolation does not rest on the (unverified) hydrolysis rate.
+#: Default: through-wall. Its strip is the gap itself (1 mm on the preset body) where a skin
+#: needs g + 2 D (2.6 mm there), so more of the face stays electrode; it isolates ionically as
+#: well as electronically; and the isolation does not rest on the hydrolysis rate, which is not
+#: verified (ipmc-notes 1.3). Skin mode keeps the wall's core precursor (it converts to ionomer
+#: like the rest) and uses less mask.
 DEFAULT_MASK_MODE: MaskMode = "through-wall"
 
 #: Step along a cut's centreline when it runs within a layer (mm): a cut that is not vertical

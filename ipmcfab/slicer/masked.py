@@ -53,6 +53,7 @@ __all__ = [
     "MaskedSliceResult",
     "slice_masked",
     "tower_side_mm",
+    "mask_slice_settings",
     "TOWER_GAP_MM",
     "MIN_TOWER_MM",
 ]
@@ -208,6 +209,24 @@ def _tower_square(
     )
 
 
+def mask_slice_settings(settings: SliceSettings, plan: MaskPlan, printer: Printer) -> SliceSettings:
+    """The slicer settings of the mask tool: the part's, with the mask's narrower bead.
+
+    A strip is a few beads across (1 x 0.8 mm on the preset), so the rounded ends of its beads
+    weigh: with the part's 0.45 mm bead the mask's deposit stood 14 % of the strip area out of
+    it, with 0.25 mm about 1 % (docs/masking.md). The bead limits follow the width.
+    """
+    width = plan.mask.masking.bead_width_ratio * printer.nozzle_diameter_mm
+    return settings.model_copy(
+        update={
+            "extrusion_width_mm": width,
+            "max_bead_width_mm": None
+            if settings.max_bead_width_mm is None
+            else max(settings.max_bead_width_mm, width),
+        }
+    )
+
+
 def _tool_sequence(present: list[tuple[bool, bool]]) -> list[list[tuple[int, bool]]]:
     """Per layer, the (tool, change-before-it) runs: start with the tool last used."""
     current: int | None = None
@@ -247,8 +266,9 @@ def slice_masked(
     if not mesh.is_watertight or not mesh.is_volume:
         raise MeshError(f"mesh of {name} is not watertight (has holes or open edges): repair it")
     mask = plan.mask.as_material()
+    mask_settings = mask_slice_settings(settings, plan, printer)
     check_compatible(settings, material, printer)
-    check_compatible(settings, mask, printer)
+    check_compatible(mask_settings, mask, printer)
     solid = SolidMesh.from_trimesh(mesh, name)
     offset = _bed_offset(solid.bounds, printer)
     placed = solid.translated(offset)
@@ -272,6 +292,8 @@ def slice_masked(
     nozzle = printer.nozzle_diameter_mm
     width = settings.width_mm(nozzle)
     beads = (settings.min_bead_mm(nozzle), settings.max_bead_mm(nozzle), nozzle)
+    mask_width = mask_settings.width_mm(nozzle)
+    mask_beads = (mask_settings.min_bead_mm(nozzle), mask_settings.max_bead_mm(nozzle), nozzle)
     n = len(regions)
     tower_regs = [
         LayerRegions(r.index, r.top_z_mm, r.height_mm, (square,), square, square, square)
@@ -280,9 +302,10 @@ def slice_masked(
     split = [_restricted(r, a) for r, a in zip(regions, t0, strict=True)] + [
         _restricted(r, a) for r, a in zip(regions, t1, strict=True)
     ]
-    plans = plan_islands(split + tower_regs, settings, width, beads, threads, progress)
-    part_plans: list[list[list[IslandPlan]]] = [plans[:n], plans[n : 2 * n]]
-    tower_plans = plans[2 * n :]
+    plans = plan_islands(split[:n] + tower_regs, settings, width, beads, threads, progress)
+    mask_plans = plan_islands(split[n:], mask_settings, mask_width, mask_beads, threads, progress)
+    part_plans: list[list[list[IslandPlan]]] = [plans[:n], mask_plans]
+    tower_plans = plans[n:]
     lost = left_out(
         [
             (reg.index, reg.height_mm, shapely.union_all([p.lost for p in plan_]))
@@ -305,7 +328,8 @@ def slice_masked(
                 tower = _ordered(tower_regs[i], tower_plans[i], settings, width, position)
                 position = tower.paths[-1].end if tower.paths else position
             reg_t = split[tool * n + i]
-            lp = _ordered(reg_t, part_plans[tool][i], settings, width, position)
+            w_t = mask_width if tool == 1 else width
+            lp = _ordered(reg_t, part_plans[tool][i], settings, w_t, position)
             position = lp.paths[-1].end if lp.paths else position
             runs.append(ToolRun(tool, change, tower, lp))
         if i <= last_tower and not runs:  # nothing of the part here, but the tower must rise

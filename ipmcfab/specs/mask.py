@@ -63,6 +63,9 @@ class MaskProperties(Provenanced):
     heat_rate_c_per_s: float = Field(
         gt=0, le=50, description="Hot-end heating rate, for the reheat waits in the time (C/s)."
     )
+    bead_width_ratio: float = Field(
+        ge=0.6, le=3, description="Mask bead width over the nozzle diameter (-)."
+    )
 
 
 class MaskClaim(Spec):

@@ -66,7 +66,7 @@ def slice_masked_input(
     loaded = load_input(source, routed.spec)
     is_robot = isinstance(loaded, Assembly)
     parts = list(loaded.parts.values()) if isinstance(loaded, Assembly) else [loaded]
-    bead = settings.width_mm(prn.nozzle_diameter_mm)
+    bead = mask.masking.bead_width_ratio * prn.nozzle_diameter_mm
     results = []
     for part in parts:
         plan = plan_mask(part, mask, chemistry, mask_mode, bead)
