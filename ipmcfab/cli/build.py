@@ -115,6 +115,17 @@ def build_command(
         DEFAULT_EVALUATIONS, "--evaluations", help="Model evaluations of the gait optimisation."
     ),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bars."),
+    mask_material: str = typer.Option(
+        None,
+        "--mask-material",
+        help="Print the electrode gaps in this mask material as tool T1 (e.g. fep-mask); the "
+        "protocol then cuts none of them. See docs/masking.md.",
+    ),
+    mask_mode: str = typer.Option(
+        "through-wall",
+        "--mask-mode",
+        help="With --mask-material: 'through-wall' (an insulating strip) or 'skin'.",
+    ),
 ) -> None:
     """Build every part's files, G-code and protocol, the robot's gait, and a report."""
     from ipmcfab.workflow import build
@@ -123,6 +134,14 @@ def build_command(
         raise OptimizerError(f"--evaluations must be >= 1, got {evaluations}")
     start = time.perf_counter()
     with _stage_bars(not quiet) as progress:
-        result = build(source, out_dir, seed, progress, evaluations=evaluations)
+        result = build(
+            source,
+            out_dir,
+            seed,
+            progress,
+            evaluations=evaluations,
+            mask_material=mask_material,
+            mask_mode=mask_mode,
+        )
     for line in summary_lines(result, time.perf_counter() - start):
         typer.echo(line)

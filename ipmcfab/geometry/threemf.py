@@ -73,25 +73,41 @@ def _mesh_element(parent: ElementTree.Element, mesh: trimesh.Trimesh) -> None:
 
 
 def threemf_bytes(
-    objects: dict[str, trimesh.Trimesh], items: Sequence[tuple[str, str, np.ndarray]]
+    objects: dict[str, trimesh.Trimesh],
+    items: Sequence[tuple[str, str, np.ndarray]],
+    materials: dict[str, tuple[str, str]] | None = None,
 ) -> bytes:
     """Encode meshes and their placements as a 3MF file.
 
     objects : name -> mesh (mm), each stored once. items : (module name, object name, (4, 4)
-    transform) per placed module; each becomes an object of its own. Returns the zip's bytes.
+    transform) per placed module; each becomes an object of its own. materials : object name
+    -> (material name, display colour "#RRGGBB"), written as the core spec's
+    ``<basematerials>`` and each object's ``pid``/``pindex`` (a two-material print); None
+    writes none. Returns the zip's bytes.
     """
     ElementTree.register_namespace("", _NS)
     model = ElementTree.Element(f"{{{_NS}}}model", {"unit": "millimeter"})
     resources = ElementTree.SubElement(model, f"{{{_NS}}}resources")
     ids: dict[str, str] = {}
-    for number, (name, mesh) in enumerate(objects.items(), start=1):
+    first = 1
+    index: dict[str, int] = {}
+    if materials:
+        first = 2  # id 1 is the material group
+        group = ElementTree.SubElement(resources, f"{{{_NS}}}basematerials", {"id": "1"})
+        for name, (material, colour) in materials.items():
+            index[name] = len(index)
+            ElementTree.SubElement(
+                group, f"{{{_NS}}}base", {"name": material, "displaycolor": f"{colour.upper()}FF"}
+            )
+    for number, (name, mesh) in enumerate(objects.items(), start=first):
         ids[name] = str(number)
-        obj = ElementTree.SubElement(
-            resources, f"{{{_NS}}}object", {"id": str(number), "name": name, "type": "model"}
-        )
+        attrs = {"id": str(number), "name": name, "type": "model"}
+        if name in index:
+            attrs |= {"pid": "1", "pindex": str(index[name])}
+        obj = ElementTree.SubElement(resources, f"{{{_NS}}}object", attrs)
         _mesh_element(obj, mesh)
     build = ElementTree.Element(f"{{{_NS}}}build")
-    for number, (item_name, object_name, matrix) in enumerate(items, start=len(objects) + 1):
+    for number, (item_name, object_name, matrix) in enumerate(items, start=len(objects) + first):
         if object_name not in ids:
             raise ValueError(f"item {item_name!r} names unknown object {object_name!r}")
         module = ElementTree.SubElement(

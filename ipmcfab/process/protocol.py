@@ -10,8 +10,9 @@ a robot; plan the parts one by one (call :func:`plan_protocol` on each Part) to 
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -33,7 +34,12 @@ from ipmcfab.process.hydrolysis import (
 from ipmcfab.process.options import MAX_BATH_ML, MIN_BATH_ML, ProtocolOptions
 from ipmcfab.process.plating import PlatingLoad, PlatingPlan, plan_plating
 from ipmcfab.process.render import hours
-from ipmcfab.process.segmentation import Segmentation, paper_polarity_note, segment
+from ipmcfab.process.segmentation import (
+    Segmentation,
+    paper_polarity_note,
+    segment,
+    with_printed_gaps,
+)
 from ipmcfab.process.steps import (
     Step,
     finishing_steps,
@@ -44,6 +50,9 @@ from ipmcfab.process.steps import (
 from ipmcfab.progress import ProgressCallback, report
 from ipmcfab.specs.chemistry import ChemistryRecipe
 from ipmcfab.specs.materials import Material
+
+if TYPE_CHECKING:  # a plan without a mask imports no slicer code
+    from ipmcfab.slicer.mask import MaskPlan
 
 __all__ = ["PartPlan", "WireRow", "Protocol", "plan_protocol", "parts_of", "wiring_table"]
 
@@ -210,6 +219,7 @@ def _part_plans(
     recipe: ChemistryRecipe,
     density: float,
     progress: ProgressCallback | None,
+    masks: Mapping[str, MaskPlan] | None = None,
 ) -> list[PartPlan]:
     pieces = parts_of(item)
     plans = []
@@ -223,6 +233,10 @@ def _part_plans(
             depth if faces.all() or not faces.any() else penetration_depth(part.mesh, faces=faces)
         )
         seg = segment(part, recipe.segmentation.gap_width_mm)
+        mask = (masks or {}).get(part.name)
+        if mask is not None:
+            strips = {g.between: g.strip_width_mm for g in mask.gaps}
+            seg = with_printed_gaps(seg, strips, mask.mask.name, mask.mode)
         grams = part.volume_mm3 * density * 1e-3
         plans.append(PartPlan(part, count, depth, active, seg, grams))
     report(progress, len(pieces), len(pieces), "amounts")
@@ -309,6 +323,7 @@ def plan_protocol(
     filament_diameter_mm: float = 1.75,
     gcode_part_mm3: float | None = None,
     progress: ProgressCallback | None = None,
+    masks: Mapping[str, MaskPlan] | None = None,
 ) -> Protocol:
     """Plan the hydrolysis, plating and segmentation of a part or a robot.
 
@@ -317,6 +332,9 @@ def plan_protocol(
     options : the user's settings (:class:`~ipmcfab.process.options.ProtocolOptions`).
     filament_diameter_mm : the printer's filament. gcode_part_mm3 : volume the G-code deposits
     (all pieces), used for the filament length instead of the mesh volume.
+    masks : part name -> its :class:`~ipmcfab.slicer.mask.MaskPlan` when its gaps are printed
+    in a mask material (``slice --mask-material``): those gaps are not cut, the mask's step is
+    added, and a skin mask's widened strips come off the plated area.
     Raises ProcessError (one line, ``field`` set) for settings the recipe or the part cannot take.
     """
     opts = options or ProtocolOptions()
@@ -329,7 +347,7 @@ def plan_protocol(
     check_temperature(recipe.hydrolysis, opts.temperature_c)
     ew = material.chemistry.equivalent_weight_g_per_eq
     density = material.printing.density_g_cm3
-    plans = _part_plans(item, recipe, density, progress)
+    plans = _part_plans(item, recipe, density, progress, masks)
     polymer_g = sum(p.polymer_g * p.count for p in plans)
     volume, basis = _bath_ml(plans, polymer_g, recipe, opts)
     whole, active, whole_where, active_where = _hydrolysis_times(plans, recipe, opts)
@@ -337,7 +355,10 @@ def plan_protocol(
     time, where = (whole, whole_where) if depth_basis == "whole" else (active, active_where)
     bath = hydrolysis_bath(volume, polymer_g, ew, recipe.hydrolysis, basis)
     conv = conversion(polymer_g, ew)
-    plated = sum(p.part.plated_area_mm2 * p.count for p in plans)
+    masked = masks or {}
+    plated = sum(
+        (p.part.plated_area_mm2 - _strip_area(masked.get(p.part.name))) * p.count for p in plans
+    )
     load = PlatingLoad(volume, plated, plated / 2.0, polymer_g, density, ew, time.depth_um)
     plating = plan_plating(recipe.plating, load, opts)
     filament = plan_filament(
@@ -368,9 +389,45 @@ def plan_protocol(
         filament=filament,
         steps=number_steps(steps),
         wiring=wiring_table(item, {p.part.name: p.segmentation for p in plans}),
-        warnings=_warnings(plans, bath, plating, _depth_note(depth_basis, whole, active)),
+        warnings=_warnings(plans, bath, plating, _depth_note(depth_basis, whole, active))
+        + _mask_notes(plans, masked),
         provenance=_provenance(recipe, material),
     )
+
+
+def _strip_area(mask: MaskPlan | None) -> float:
+    """Face area (mm^2) a mask's strips take from the plated area beyond the designed gaps."""
+    return 0.0 if mask is None else mask.strip_area_mm2
+
+
+def _mask_notes(plans: list[PartPlan], masks: Mapping[str, MaskPlan]) -> tuple[str, ...]:
+    """What a printed mask changes in the electrode's numbers, part by part."""
+    notes = []
+    for p in plans:
+        mask = masks.get(p.part.name)
+        if mask is None:
+            continue
+        head = (
+            f"part {p.part.name!r}: {len(mask.gaps)} gaps printed in {mask.mask.name} "
+            f"({mask.mode}); {mask.hydrolysis_note}"
+        )
+        extra = mask.strip_area_mm2
+        if extra <= 0:
+            notes.append(
+                f"{head}. The strips are the designed gaps, so the plated area, hence C, and "
+                "the through-wall R of each pair are unchanged; the strips also cut the ionic "
+                "path between neighbouring pairs, which the estimate does not model"
+            )
+        else:
+            share = extra / max(p.part.plated_area_mm2, 1e-12)
+            notes.append(
+                f"{head}. The skin strips are {mask.widening_mm:.2f} mm wider than the gaps and "
+                f"take {extra:.0f} mm2 ({100 * share:.1f} %) off the plated area: C, "
+                f"proportional to that area, drops by {100 * share:.1f} % (the estimate uses "
+                "the designed regions, so its C is that much high); the through-wall R of a "
+                "pair is unchanged"
+            )
+    return tuple(notes)
 
 
 def _warnings(

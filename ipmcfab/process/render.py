@@ -56,11 +56,15 @@ def segmentation_dict(seg: Segmentation) -> dict[str, Any]:
                     "modelled_in_mesh": c.modelled,
                     "length_mm": c.length_mm,
                     "centreline_mm": c.centreline_mm,
+                    "printed": c.printed,
+                    "strip_width_mm": c.strip_width_mm,
                 }
                 for c in seg.cuts
             ],
             "mask_area_mm2": seg.mask_area_mm2,
             "mask_edge_mm": seg.mask_edge_mm,
+            "mask_material": seg.mask_material,
+            "mask_mode": seg.mask_mode,
             "wiring": [asdict(ch) for ch in seg.channels],
         }
     )
@@ -151,16 +155,21 @@ def _segmentation_md(seg: Segmentation, count: int) -> list[str]:
     ]
     if seg.cuts:
         lines += [
-            "| cut between | width (mm) | length (mm) | from | start (mm) | end (mm) |",
-            "|---|---|---|---|---|---|",
+            "| cut between | width (mm) | length (mm) | from | start (mm) | end (mm) | made by |",
+            "|---|---|---|---|---|---|---|",
         ]
         for c in seg.cuts:
             a, b = c.centreline_mm[0], c.centreline_mm[-1]
             src = "mesh gap" if c.modelled else "recipe"
+            how = (
+                f"printed in {seg.mask_material}, {c.strip_width_mm:.2f} mm strip"
+                if c.printed and c.strip_width_mm is not None
+                else "cut after plating"
+            )
             lines.append(
                 f"| {c.between[0]} / {c.between[1]} | {c.width_mm:.2f} | {c.length_mm:.2f} | "
                 f"{src} | ({a[0]:.2f}, {a[1]:.2f}, {a[2]:.2f}) | ({b[0]:.2f}, {b[1]:.2f}, "
-                f"{b[2]:.2f}) |"
+                f"{b[2]:.2f}) | {how} |"
             )
         lines.append("")
     if seg.channels:

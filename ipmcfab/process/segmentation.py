@@ -21,7 +21,7 @@ as cathode (:mod:`ipmcfab.geometry.ring_moment`); a gripper opens with the exter
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import trimesh
@@ -40,6 +40,7 @@ __all__ = [
     "MOTIONS",
     "segment",
     "chain_edges",
+    "with_printed_gaps",
 ]
 
 #: Motion names (forward, reverse) by part kind (paper, Results, Fig. 2); forward is the
@@ -72,6 +73,8 @@ class Cut:
     between : the two region names. width_mm : gap width (measured from the mesh when the
     gap is modelled, the recipe's otherwise). modelled : True when the mesh has the gap strip.
     centreline_mm : (k, 3) polyline along the middle of the cut (mm). length_mm : its length.
+    printed : True when the gap is printed in a mask material (no cut is made there);
+    strip_width_mm : then the printed strip's width (mm), else None.
     """
 
     between: tuple[str, str]
@@ -79,6 +82,8 @@ class Cut:
     modelled: bool
     centreline_mm: np.ndarray
     length_mm: float
+    printed: bool = False
+    strip_width_mm: float | None = None
 
 
 @dataclass(frozen=True)
@@ -116,11 +121,36 @@ class Segmentation:
     channels: tuple[Channel, ...]
     motions: tuple[str, str]
     gap_width_mm: float
+    mask_material: str | None = None
+    mask_mode: str | None = None
 
     @property
     def plated_area_mm2(self) -> float:
         """Sum of the region areas (mm^2)."""
         return float(sum(r.area_mm2 for r in self.regions))
+
+    @property
+    def printed_cuts(self) -> tuple[Cut, ...]:
+        """The cuts printed in a mask material (no blade needed)."""
+        return tuple(c for c in self.cuts if c.printed)
+
+    @property
+    def open_cuts(self) -> tuple[Cut, ...]:
+        """The cuts still to be made after plating."""
+        return tuple(c for c in self.cuts if not c.printed)
+
+
+def with_printed_gaps(
+    seg: Segmentation, strips_mm: dict[tuple[str, str], float], mask_material: str, mode: str
+) -> Segmentation:
+    """``seg`` with the cuts named in ``strips_mm`` (between -> strip width, mm) marked printed."""
+    cuts = tuple(
+        replace(c, printed=True, strip_width_mm=strips_mm[c.between])
+        if c.between in strips_mm
+        else c
+        for c in seg.cuts
+    )
+    return replace(seg, cuts=cuts, mask_material=mask_material, mask_mode=mode)
 
 
 def chain_edges(edges: np.ndarray) -> list[np.ndarray]:

@@ -436,18 +436,63 @@ def plating_steps(recipe: ChemistryRecipe, plan: PlatingPlan) -> list[Step]:
     return steps
 
 
+#: Minutes to check one printed gap's isolation with a multimeter. assumption: a probe on each
+#: side and a reading, about a minute.
+CHECK_MIN_PER_GAP = 1.0
+
+
+def _keep_reason(segmentations: list[tuple[Segmentation, int]]) -> str:
+    modes = {s.mask_mode for s, _ in segmentations if s.printed_cuts}
+    reasons = []
+    if "through-wall" in modes:
+        reasons.append("a through-wall strip is what joins the segments")
+    if "skin" in modes:
+        reasons.append("peeling a skin would tear the electrode edges beside it")
+    return "; " + " and ".join(reasons) if reasons else ""
+
+
 def finishing_steps(
     recipe: ChemistryRecipe, segmentations: list[tuple[Segmentation, int]]
 ) -> list[Step]:
-    """Scribe the cuts and clear the unplated faces; check the isolation."""
+    """Scribe the open cuts and clear the unplated faces; keep and check the printed gaps."""
     pr, sg = recipe.protocol, recipe.segmentation
-    cut_mm = sum(sum(c.length_mm for c in s.cuts) * n for s, n in segmentations)
+    cut_mm = sum(sum(c.length_mm for c in s.open_cuts) * n for s, n in segmentations)
     mask_mm2 = sum(s.mask_area_mm2 * n for s, n in segmentations)
+    n_cuts = sum(len(s.open_cuts) * n for s, n in segmentations)
+    printed = sum(len(s.printed_cuts) * n for s, n in segmentations)
+    steps = []
+    if printed:
+        masks = sorted(
+            {f"{s.mask_material} ({s.mask_mode})" for s, _ in segmentations if s.printed_cuts}
+        )
+        minutes = printed * CHECK_MIN_PER_GAP
+        steps.append(
+            Step(
+                "Keep the printed mask strips",
+                "segmentation",
+                minutes,
+                minutes,
+                None,
+                (),
+                f"{printed} gaps were printed in {', '.join(masks)} and carry no Pt: do not cut "
+                f"them. Keep the mask: it is inert in every bath{_keep_reason(segmentations)}. "
+                "Look for Pt grown across a strip (a grey film on the mask); scrape only such "
+                "a film, with a plastic blade.",
+                f"every pair of regions either side of a printed strip reads above "
+                f"{sg.min_isolation_kohm:g} kOhm",
+            )
+        )
     if cut_mm == 0 and mask_mm2 == 0:
-        return []
+        return steps
     minutes = cut_mm / pr.scribe_speed_mm_per_min + mask_mm2 / pr.mask_mm2_per_min
-    n_cuts = sum(len(s.cuts) * n for s, n in segmentations)
-    return [
+    cuts = (
+        f"{sg.method.capitalize()} {n_cuts} cuts ({cut_mm:.0f} mm in all; widths in the "
+        "cut table) and abrade"
+        if n_cuts
+        else "No cut is needed (every gap is printed); abrade"
+    )
+    steps.insert(
+        0,
         Step(
             "Segment the electrodes",
             "segmentation",
@@ -455,13 +500,13 @@ def finishing_steps(
             minutes,
             None,
             (),
-            f"{sg.method.capitalize()} {n_cuts} cuts ({cut_mm:.0f} mm in all; widths in the "
-            f"cut table) and abrade or mask {mask_mm2:.0f} mm^2 of unplated faces (top, bottom, "
+            f"{cuts} or mask {mask_mm2:.0f} mm^2 of unplated faces (top, bottom, "
             "pockets) so no Pt bridges the interior and exterior.",
             f"every pair of separated regions reads above {sg.min_isolation_kohm:g} kOhm",
-            (SAFETY["blade"],),
-        )
-    ]
+            (SAFETY["blade"],) if n_cuts else (),
+        ),
+    )
+    return steps
 
 
 def number_steps(steps: list[Step]) -> tuple[Step, ...]:

@@ -13,13 +13,15 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ipmcfab import __version__
-from ipmcfab.errors import SpecError
+from ipmcfab.errors import SliceError, SpecError
 from ipmcfab.geometry import MESH_SUFFIXES, Assembly, Part, load_input
 from ipmcfab.io import atomic_directory, check_output_folder
 from ipmcfab.progress import ProgressCallback, report
 from ipmcfab.resources import find_preset
 from ipmcfab.slicer import SliceSettings
+from ipmcfab.slicer.mask import MASK_MODES
 from ipmcfab.specs.chemistry import ChemistryRecipe, load_chemistry_recipe
+from ipmcfab.specs.mask import MaskMaterial, load_mask_material
 from ipmcfab.specs.materials import Material, load_material
 from ipmcfab.specs.printer import Printer, load_printer
 from ipmcfab.workflow.document import to_html, to_markdown
@@ -27,6 +29,7 @@ from ipmcfab.workflow.parts import (
     distinct_parts,
     geometry_stage,
     json_text,
+    masked_slice_stage,
     protocol_stage,
     slice_stage,
     write_file,
@@ -68,6 +71,15 @@ class _Stock:
     printer: Printer
     recipe: ChemistryRecipe
     settings: SliceSettings
+    mask: MaskMaterial | None = None
+    mask_mode: str = "through-wall"
+
+
+def check_mask_mode(mode: str) -> str:
+    """Return ``mode`` if it is a mask mode, else raise a one-line SliceError."""
+    if mode not in MASK_MODES:
+        raise SliceError(f"mask_mode {mode!r}: choose 'through-wall' or 'skin'", field="mask_mode")
+    return mode
 
 
 def _written_by_build(out: Path) -> bool:
@@ -133,14 +145,20 @@ def _part_build(
     progress: ProgressCallback | None,
 ) -> PartBuild:
     """Slice one distinct part and plan its own protocol; ``files`` are its geometry files."""
-    sliced, info = slice_stage(
-        part,
-        stock.material,
-        stock.printer,
-        stock.settings,
-        tmp,
-        _stage(progress, f"slice {part.name}"),
-    )
+    mask_plan = None
+    if stock.mask is None:
+        sliced, info = slice_stage(
+            part,
+            stock.material,
+            stock.printer,
+            stock.settings,
+            tmp,
+            _stage(progress, f"slice {part.name}"),
+        )
+    else:
+        sliced, info, mask_plan = masked_slice_stage(
+            part, stock, tmp, _stage(progress, f"slice {part.name}")
+        )
     wet, protocol = protocol_stage(
         part,
         stock.material,
@@ -150,6 +168,7 @@ def _part_build(
         tmp,
         f"parts/{part.name}",
         _stage(progress, f"protocol {part.name}"),
+        None if mask_plan is None else {part.name: mask_plan},
     )
     return PartBuild(
         name=part.name,
@@ -161,6 +180,7 @@ def _part_build(
         protocol=protocol,
         volume_mm3=part.volume_mm3,
         plated_area_mm2=part.plated_area_mm2,
+        mask_plan=mask_plan,
     )
 
 
@@ -186,6 +206,7 @@ def _robot_build(
         tmp,
         ROBOT_FOLDER,
         _stage(progress, "protocol robot"),
+        {p.name: p.mask_plan for p in parts if p.mask_plan is not None} or None,
     )
     report(progress, 0, 1, "parameters")
     rows, table_files = parameter_stage(robot, spec_path, tmp)
@@ -211,12 +232,16 @@ def build(
     progress: ProgressCallback | None = None,
     *,
     evaluations: int = DEFAULT_EVALUATIONS,
+    mask_material: str | None = None,
+    mask_mode: str = "through-wall",
 ) -> BuildResult:
     """Build everything a lab needs for ``input`` into ``out_dir``.
 
     input : a robot or shape preset name, a spec file (.toml) or a mesh (STL/OBJ/PLY/3MF);
     default the paper's LBBL crawler. seed : seeds the gait optimisation. evaluations : its
     budget of model evaluations. progress : called as ``(done, total, "stage: detail")``.
+    mask_material : print every part's electrode gaps in this mask material (tool T1) in
+    ``mask_mode`` ("through-wall" or "skin"); the protocol then cuts none of them.
     Returns the :class:`BuildResult`. Raises the stages' one-line errors; then nothing is
     written and an existing ``out_dir`` is left as it was.
     """
@@ -229,6 +254,8 @@ def build(
         load_printer(PRINTER),
         load_chemistry_recipe(RECIPE),
         SliceSettings(),
+        None if mask_material is None else load_mask_material(mask_material),
+        check_mask_mode(mask_mode),
     )
     pieces = distinct_parts(loaded)
     labels = stage_names([p.name for p, _ in pieces], isinstance(loaded, Assembly))

@@ -12,11 +12,14 @@ from collections import Counter
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from ipmcfab.geometry import Assembly, Part, part_files
 from ipmcfab.io import atomic_write_bytes, atomic_write_text
 from ipmcfab.process.protocol import Protocol, plan_protocol
 from ipmcfab.progress import ProgressCallback
 from ipmcfab.slicer import GcodeInfo, SliceSettings, analyze_gcode, preview_png, slice_part
+from ipmcfab.slicer.mask import MaskPlan
 from ipmcfab.specs.chemistry import ChemistryRecipe
 from ipmcfab.specs.materials import Material
 from ipmcfab.specs.printer import Printer
@@ -114,6 +117,60 @@ def slice_stage(
     return files, info
 
 
+def masked_slice_stage(
+    part: Part, stock: Any, out: Path, progress: ProgressCallback | None = None
+) -> tuple[dict[str, str], GcodeInfo, MaskPlan]:
+    """:func:`slice_stage` for two tools: the gaps printed in ``stock.mask`` (T1).
+
+    stock : the build's material, printer, recipe, settings, mask and mask mode. Writes the
+    same files as :func:`slice_stage`, the preview showing the mask's beads in their colour.
+    """
+    from ipmcfab.geometry.threemf import threemf_bytes
+    from ipmcfab.process.masking import plan_mask
+    from ipmcfab.slicer.masked import slice_masked
+    from ipmcfab.slicer.masksolid import material_solids
+    from ipmcfab.slicer.preview import MASK_COLOUR, ROLE_COLOURS
+    from ipmcfab.workflow.masked_slice import masked_preview_png
+
+    folder = part_folder(part)
+    bead = stock.mask.masking.bead_width_ratio * stock.printer.nozzle_diameter_mm
+    plan = plan_mask(part, stock.mask, stock.recipe, stock.mask_mode, bead)
+    result = slice_masked(part, stock.material, plan, stock.printer, stock.settings, progress)
+    info = analyze_gcode(result.gcode)
+    title = (
+        f"{part.name}: {stock.material.name} (T0) and mask {stock.mask.name} (T1) on "
+        f"{stock.printer.name}, {stock.settings.layer_height_mm:g} mm layers"
+    )
+    files = {
+        "gcode": write_file(out, f"{folder}/{part.name}.gcode", result.gcode),
+        "preview": write_file(
+            out, f"{folder}/{part.name}.preview.png", masked_preview_png(result, title)
+        ),
+    }
+    info_doc = {"file": f"{part.name}.gcode", **info.as_dict()}
+    files["gcode_info"] = write_file(
+        out, f"{folder}/{part.name}.gcode-info.json", json_text(info_doc)
+    )
+    body, mask = material_solids(result)
+    names = (
+        f"{part.name} ({stock.material.name}, T0)",
+        f"{part.name} mask ({stock.mask.name}, T1)",
+    )
+    files["materials_3mf"] = write_file(
+        out,
+        f"{folder}/{part.name}.materials.3mf",
+        threemf_bytes(
+            {names[0]: body, names[1]: mask},
+            [(n, n, np.eye(4)) for n in names],
+            {
+                names[0]: (stock.material.name, ROLE_COLOURS["external_perimeter"]),
+                names[1]: (stock.mask.name, MASK_COLOUR),
+            },
+        ),
+    )
+    return files, info, plan
+
+
 def protocol_stage(
     item: Part | Assembly,
     material: Material,
@@ -123,6 +180,7 @@ def protocol_stage(
     out: Path,
     folder: str,
     progress: ProgressCallback | None = None,
+    masks: dict[str, MaskPlan] | None = None,
 ) -> tuple[dict[str, str], Protocol]:
     """Plan the wet protocol of a part (or of a robot's pieces in one set of baths).
 
@@ -136,6 +194,7 @@ def protocol_stage(
         filament_diameter_mm=printer.filament_diameter_mm,
         gcode_part_mm3=gcode_part_mm3,
         progress=progress,
+        masks=masks,
     )
     stem = f"{folder}/{item.name}.protocol"
     files = {

@@ -38,6 +38,7 @@ FILE_DESCRIPTIONS = {
     "convergence": "speed per evaluation of the gait optimisation",
     "waveforms": "drive voltage of every actuator, one row per sample (+ extends / opens)",
     "gait_json": "the proposed gait and every evaluation",
+    "materials_3mf": "the part in two materials (part and mask), one object each (--mask-material)",
 }
 
 _ROBOT_PROTOCOL = {

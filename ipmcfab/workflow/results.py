@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 from ipmcfab.estimate.table import ParameterRow
 from ipmcfab.process.protocol import Protocol
 from ipmcfab.slicer.analysis import GcodeInfo
+from ipmcfab.slicer.mask import MaskPlan
 
 __all__ = [
     "PartBuild",
@@ -34,7 +35,8 @@ class PartBuild:
     copies : how many the robot needs (1 for a lone part). roles : for each copy, where it
     goes (``"leg 1 (rear)"``). files : role -> relative path (``stl``, ``regions_ply``,
     ``regions_json``, ``gcode``, ``preview``, ``gcode_info``, ``protocol_md``,
-    ``protocol_json``). volume_mm3, plated_area_mm2 : from the mesh.
+    ``protocol_json``). volume_mm3, plated_area_mm2 : from the mesh. mask_plan : the printed
+    mask's plan (``build --mask-material``), else None.
     """
 
     name: str
@@ -46,6 +48,7 @@ class PartBuild:
     protocol: Protocol
     volume_mm3: float
     plated_area_mm2: float
+    mask_plan: MaskPlan | None = None
 
 
 @dataclass(frozen=True)
