@@ -122,9 +122,9 @@ def build_command(
         "protocol then cuts none of them. See docs/masking.md.",
     ),
     mask_mode: str = typer.Option(
-        "through-wall",
+        None,
         "--mask-mode",
-        help="With --mask-material: 'through-wall' (an insulating strip) or 'skin'.",
+        help="With --mask-material: 'through-wall' (an insulating strip, the default) or 'skin'.",
     ),
 ) -> None:
     """Build every part's files, G-code and protocol, the robot's gait, and a report."""

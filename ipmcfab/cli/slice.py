@@ -111,9 +111,9 @@ def slice_command(
         "see docs/masking.md.",
     ),
     mask_mode: str = typer.Option(
-        "through-wall",
+        None,
         "--mask-mode",
-        help="With --mask-material: 'through-wall' (an insulating strip) or 'skin'.",
+        help="With --mask-material: 'through-wall' (an insulating strip, the default) or 'skin'.",
     ),
 ) -> None:
     """Slice a part (or each distinct part of a robot) into G-code for the printer.
@@ -124,6 +124,11 @@ def slice_command(
     """
     from ipmcfab.slicer import analyze_gcode, preview_png, slice_input
 
+    if mask_mode is not None and mask_material is None:
+        raise SliceError(
+            "mask_mode is given without a mask material to print: name one (fep-mask)",
+            field="mask_mode",
+        )
     if preview is not None and preview.is_dir():  # before minutes of slicing, not after
         raise SliceError(f"--preview {preview} is a folder: give a file name ending in .png")
     with progress_bar("slicing", enabled=not quiet) as progress:
@@ -143,7 +148,7 @@ def slice_command(
                 tuple(set_),
                 progress,
                 strict,
-                _mask_mode(mask_mode),
+                _mask_mode(mask_mode or "through-wall"),
             )
     stem = Path(str(source)).stem
     # Everything (G-code and previews) is rendered first and written together, so a bad

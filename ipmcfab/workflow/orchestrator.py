@@ -75,8 +75,14 @@ class _Stock:
     mask_mode: str = "through-wall"
 
 
-def check_mask_mode(mode: str) -> str:
-    """Return ``mode`` if it is a mask mode, else raise a one-line SliceError."""
+def check_mask_mode(mode: str | None, mask_material: str | None) -> str:
+    """Return ``mode`` (default through-wall) if it is a mask mode, else raise SliceError."""
+    if mode is not None and mask_material is None:
+        raise SliceError(
+            "mask_mode is given without a mask material to print: name one (fep-mask)",
+            field="mask_mode",
+        )
+    mode = mode or "through-wall"
     if mode not in MASK_MODES:
         raise SliceError(f"mask_mode {mode!r}: choose 'through-wall' or 'skin'", field="mask_mode")
     return mode
@@ -233,7 +239,7 @@ def build(
     *,
     evaluations: int = DEFAULT_EVALUATIONS,
     mask_material: str | None = None,
-    mask_mode: str = "through-wall",
+    mask_mode: str | None = None,
 ) -> BuildResult:
     """Build everything a lab needs for ``input`` into ``out_dir``.
 
@@ -241,7 +247,7 @@ def build(
     default the paper's LBBL crawler. seed : seeds the gait optimisation. evaluations : its
     budget of model evaluations. progress : called as ``(done, total, "stage: detail")``.
     mask_material : print every part's electrode gaps in this mask material (tool T1) in
-    ``mask_mode`` ("through-wall" or "skin"); the protocol then cuts none of them.
+    ``mask_mode`` ("through-wall", the default, or "skin"); the protocol then cuts none of them.
     Returns the :class:`BuildResult`. Raises the stages' one-line errors; then nothing is
     written and an existing ``out_dir`` is left as it was.
     """
@@ -255,7 +261,7 @@ def build(
         load_chemistry_recipe(RECIPE),
         SliceSettings(),
         None if mask_material is None else load_mask_material(mask_material),
-        check_mask_mode(mask_mode),
+        check_mask_mode(mask_mode, mask_material),
     )
     pieces = distinct_parts(loaded)
     labels = stage_names([p.name for p, _ in pieces], isinstance(loaded, Assembly))

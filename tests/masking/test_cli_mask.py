@@ -41,3 +41,11 @@ def test_bad_mask_input_is_one_line_exit_2(tmp_path: Path) -> None:
         assert len(res.output.strip().splitlines()) == 1, res.output
         assert "Traceback" not in res.output
     assert not (tmp_path / "x.gcode").exists()
+
+
+def test_mask_mode_without_a_mask_is_refused(tmp_path: Path) -> None:
+    res = runner.invoke(
+        app, ["slice", "linear-actuator", "--mask-mode", "skin", "-o", str(tmp_path / "x.gcode")]
+    )
+    assert res.exit_code == 2 and "--mask-mode" in res.output
+    assert not (tmp_path / "x.gcode").exists()

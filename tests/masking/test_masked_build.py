@@ -1,0 +1,75 @@
+"""``build --mask-material``: the protocol cuts no printed gap, and the 3MF holds both materials."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import pytest
+
+from ipmcfab.errors import SliceError, SpecError
+from ipmcfab.geometry.threemf import read_threemf
+from ipmcfab.resources import find_preset
+from ipmcfab.workflow import build
+
+
+@pytest.fixture(scope="module")
+def small_spec(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    text = find_preset("linear-actuator").read_text()
+    for key, value in (("name", '"small-actuator"'), ("height_mm", "1.0")):
+        text = re.sub(rf"(?m)^{key} = .*$", f"{key} = {value}", text)
+    text = re.sub(r"(?m)^pocket_height_mm = .*$", "pocket_height_mm = 0.5", text)
+    path = tmp_path_factory.mktemp("spec") / "small.toml"
+    path.write_text(text)
+    return path
+
+
+@pytest.fixture(scope="module")
+def masked_dir(small_spec: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("build") / "out"
+    build(small_spec, out, mask_material="fep-mask")
+    return out / "parts" / "small-actuator"
+
+
+def test_protocol_prints_the_gaps_instead_of_cutting_them(masked_dir: Path) -> None:
+    doc = json.loads((masked_dir / "small-actuator.protocol.json").read_text())
+    text = (masked_dir / "small-actuator.protocol.md").read_text()
+    cuts = [c for part in doc["parts"] for c in part["segmentation"]["cuts"]]
+    assert len(cuts) == 8 and all(c["printed"] for c in cuts)
+    assert all(c["strip_width_mm"] == pytest.approx(c["width_mm"]) for c in cuts)
+    titles = [s["title"] for s in doc["steps"]]
+    assert "Keep the printed mask strips" in titles
+    assert "No cut is needed (every gap is printed)" in text
+    assert "Scribe 8 cuts" not in text and "printed in fep-mask, 1.00 mm strip" in text
+
+
+def test_3mf_holds_the_part_and_the_mask(masked_dir: Path) -> None:
+    import trimesh
+
+    objects = dict(read_threemf(masked_dir / "small-actuator.materials.3mf"))
+    assert set(objects) == {
+        "small-actuator (xr-resin, T0)",
+        "small-actuator mask (fep-mask, T1)",
+    }
+    whole = trimesh.load(masked_dir / "small-actuator.stl")
+    body = objects["small-actuator (xr-resin, T0)"]
+    mask = objects["small-actuator mask (fep-mask, T1)"]
+    assert body.is_watertight and mask.is_watertight
+    assert body.volume + mask.volume == pytest.approx(whole.volume, rel=1e-5)
+    # four through-wall strips, each the 0.8 mm wall x the 1 mm gap x the 1 mm height
+    assert mask.volume == pytest.approx(4 * 0.8 * 1.0 * 1.0, rel=0.03)
+
+
+def test_gcode_info_of_the_build_is_per_tool(masked_dir: Path) -> None:
+    info = json.loads((masked_dir / "small-actuator.gcode-info.json").read_text())
+    assert [t["tool"] for t in info["tools"]] == [0, 1]
+    assert info["max_tool_changes_per_layer"] == 1
+
+
+def test_bad_mask_options_write_nothing(small_spec: Path, tmp_path: Path) -> None:
+    with pytest.raises(SpecError, match="unknown mask material"):
+        build(small_spec, tmp_path / "a", mask_material="pvdf")
+    with pytest.raises(SliceError, match="mask_mode"):
+        build(small_spec, tmp_path / "b", mask_material="fep-mask", mask_mode="half")
+    assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()
