@@ -8,7 +8,8 @@ the mask tool (T1); the rest of the section stays with the precursor (T0).
 Two modes (``MaskPlan.mode``):
 
 - ``through-wall`` (default): the strip runs through the whole wall, from the gap on one face
-  to the wall's other face (to the matching gap there when it has one). The strip is mask
+  to the matching gap on the wall's other face (a gap with none across from it gets a skin,
+  as below). The strip is mask
   polymer, which never converts and takes no Pt, so it insulates the regions ionically and
   electronically, and its width is the gap width: the hydrolysis front cannot advance into it.
 - ``skin``: only a skin of depth ``s`` under each gap, ``s`` = the recipe's Pt penetration plus
@@ -129,8 +130,14 @@ def _crossings(centreline: NDArray[np.float64], z_lo: float, z_hi: float) -> lis
 
 
 def _arc(boundary: BaseGeometry, point: Point, half_width_mm: float) -> BaseGeometry:
-    """The part of ``boundary`` within ``half_width_mm`` of ``point``."""
-    return shapely.intersection(boundary, point.buffer(half_width_mm, quad_segs=32))
+    """The stretch of ``boundary`` within ``half_width_mm`` of ``point`` on the face nearest it.
+
+    Only the connected piece nearest the point counts: a disk wider than the wall also
+    reaches the wall's other face, which is not this gap's.
+    """
+    inside = shapely.intersection(boundary, point.buffer(half_width_mm, quad_segs=32))
+    pieces = list(shapely.get_parts(shapely.line_merge(inside))) if not inside.is_empty else []
+    return min(pieces, key=point.distance) if pieces else shapely.LineString()
 
 
 def _inward_normal(section: BaseGeometry, boundary: BaseGeometry, on: Point) -> np.ndarray:
@@ -152,8 +159,13 @@ def strip_in_layer(
     mode: MaskMode,
     skin_depth_mm: float,
     skin_band: BaseGeometry | None = None,
+    others: Sequence[tuple[np.ndarray, float]] = (),
 ) -> BaseGeometry:
-    """The strip of one gap through ``section`` at ``point_xy`` (a point on the face, mm)."""
+    """The strip of one gap through ``section`` at ``point_xy`` (a point on the face, mm).
+
+    others : the layer's other gaps, (point, strip width) each: where one of them is on the
+    wall's other face, across from this one, the strip ends on that gap's own arc.
+    """
     boundary = section.boundary
     on = nearest_points(boundary, Point(point_xy))[0]
     normal = _inward_normal(section, boundary, on)
@@ -164,9 +176,17 @@ def strip_in_layer(
     crossing = [np.array(p.coords[0]) for p in shapely.get_parts(hits) if not p.is_empty]
     across = min(crossing, key=lambda c: float(np.hypot(*(c - x0)))) if crossing else x0
     half = 0.5 * strip_width_mm
-    arcs = shapely.union(_arc(boundary, on, half), _arc(boundary, Point(across), half))
+    far, far_half, partner = Point(across), half, False
+    for xy, width in others:
+        if float(np.hypot(*(np.asarray(xy) - across))) <= 0.5 * (strip_width_mm + width):
+            far, far_half, partner = Point(xy), 0.5 * width, True
+            break
+    arcs = shapely.union(_arc(boundary, on, half), _arc(boundary, far, far_half))
     hull = shapely.convex_hull(arcs)
-    if mode == "skin":
+    # A gap with no gap across from it (the gripper's interior gap over its coupling tab)
+    # separates the regions of its own face; a strip through whatever lies behind it would
+    # only replace that part with mask: it gets a skin.
+    if mode == "skin" or not partner:
         band = skin_band if skin_band is not None else _skin_band(section, skin_depth_mm)
         region = shapely.intersection(hull, band)
         anchor = Point(x0 + normal * min(0.5 * skin_depth_mm, 1e-2))
@@ -195,14 +215,22 @@ def layer_strips(
         z_hi = reg.top_z_mm - float(offset_mm[2])
         z_lo = z_hi - reg.height_mm
         band = _skin_band(section, plan.skin_depth_mm) if plan.mode == "skin" else None
-        pieces = []
-        for gap in plan.gaps:
-            for p in _crossings(gap.centreline_mm, z_lo, z_hi):
-                xy = p + offset_mm[:2]
-                pieces.append(
-                    strip_in_layer(
-                        section, xy, gap.strip_width_mm, plan.mode, plan.skin_depth_mm, band
-                    )
-                )
+        points = [
+            (p + offset_mm[:2], gap.strip_width_mm)
+            for gap in plan.gaps
+            for p in _crossings(gap.centreline_mm, z_lo, z_hi)
+        ]
+        pieces = [
+            strip_in_layer(
+                section,
+                xy,
+                width,
+                plan.mode,
+                plan.skin_depth_mm,
+                band,
+                [q for k, q in enumerate(points) if k != i],
+            )
+            for i, (xy, width) in enumerate(points)
+        ]
         strips.append(shapely.union_all(pieces) if pieces else shapely.Polygon())
     return strips

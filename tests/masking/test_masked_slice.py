@@ -47,27 +47,44 @@ def _deposit(paths) -> shapely.Geometry:
     return shapely.union_all(beads) if beads else shapely.Polygon()
 
 
+def gap_faces(part) -> np.ndarray:
+    """Faces of the gap strips: unplated faces joined smoothly (< 30 deg) into a strip that
+    borders two different plated regions smoothly (the block, top and pocket faces do not)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    mesh = part.mesh
+    labels = np.asarray(part.face_regions)
+    plated = np.array([r.plated for r in part.regions])[labels]
+    adj = mesh.face_adjacency
+    smooth = mesh.face_adjacency_angles < np.deg2rad(30)
+    both = smooth & ~plated[adj[:, 0]] & ~plated[adj[:, 1]]
+    n = len(mesh.faces)
+    graph = coo_matrix((np.ones(both.sum()), (adj[both, 0], adj[both, 1])), shape=(n, n))
+    _, comp = connected_components(graph, directed=False)
+    touch = smooth & (plated[adj[:, 0]] != plated[adj[:, 1]])
+    bare = np.where(plated[adj[touch, 0]], adj[touch, 1], adj[touch, 0])
+    other = np.where(plated[adj[touch, 0]], adj[touch, 0], adj[touch, 1])
+    keep = [c for c in np.unique(comp[bare]) if len(np.unique(labels[other[comp[bare] == c]])) == 2]
+    return np.flatnonzero(~plated & np.isin(comp, keep))
+
+
 def _expected_strips(part, z_part: float, offset: np.ndarray) -> shapely.Geometry:
     """The gap quads of the layer at z_part (part frame), moved to the bed."""
-    plated = np.array([r.plated for r in part.regions])[part.face_regions]
-    gap = part.mesh.submesh([np.flatnonzero(~plated)], append=True)
+    gap = part.mesh.submesh([gap_faces(part)], append=True)
     lines = trimesh.intersections.mesh_plane(gap, [0, 0, 1], [0, 0, z_part])
     segments = [shapely.LineString(seg[:, :2] + offset[:2]) for seg in lines]
     merged = shapely.line_merge(shapely.union_all(segments))
     # Vertical gap walls give short arcs; the top and bottom faces are cut nowhere at mid-layer.
-    arcs = [g for g in shapely.get_parts(merged) if g.length < 3.0]
-    strips = []
-    used = set()
-    for i, a in enumerate(arcs):
-        if i in used:
-            continue
-        j = min(
-            (k for k in range(len(arcs)) if k != i and k not in used),
-            key=lambda k: arcs[k].distance(a),
-        )
-        used |= {i, j}
-        strips.append(shapely.convex_hull(shapely.union(a, arcs[j])))
-    return shapely.union_all(strips)
+    arcs = [g for g in shapely.get_parts(merged) if g.length < 4.0]
+    # The arcs of one gap (its faces on both sides of the wall, in however many pieces the
+    # cut gave) lie within a wall's thickness of each other; each cluster's hull is a strip.
+    clusters = shapely.get_parts(shapely.union_all([a.buffer(0.6) for a in arcs]))
+    hulls = [
+        shapely.convex_hull(shapely.union_all([a for a in arcs if a.intersects(c)]))
+        for c in clusters
+    ]
+    return shapely.union_all(hulls)
 
 
 def test_tools_cover_their_regions_layer_by_layer(masked):
@@ -168,3 +185,17 @@ def test_skin_mode_keeps_the_mask_in_the_skin():
         # the strip is as wide as the plan says along the face: the deposit's extent on the
         # outer face near one gap, against the plan's 1 + 2 x front
         assert layer.strip.area > 8 * plan.skin_depth_mm * plan.gaps[0].gap_width_mm
+
+
+def test_a_gap_with_none_across_gets_a_skin_not_a_strip_through_the_tab():
+    # the gripper's interior gap runs down past its exterior gap, over the coupling tab
+    part = load_input("gripper")
+    plan = plan_mask(part, load_mask_material("fep-mask"), load_chemistry_recipe("carrico2019"))
+    result = slice_masked(part, load_material("xr-resin"), plan, load_printer("ipmc-printer"))
+    low = [layer for layer in result.layers if layer.top_z_mm - result.offset_mm[2] < 2.0]
+    assert low
+    for layer in low:
+        t1 = _deposit([p for r in layer.runs if r.tool == 1 for p in r.paths.paths])
+        core = layer.section.buffer(-(plan.skin_depth_mm + 0.05))
+        assert t1.area > 0.1
+        assert shapely.intersection(t1, core).area < 0.01 * t1.area
