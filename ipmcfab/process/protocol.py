@@ -409,19 +409,29 @@ def _mask_notes(plans: list[PartPlan], masks: Mapping[str, MaskPlan]) -> tuple[s
             continue
         head = (
             f"part {p.part.name!r}: {len(mask.gaps)} gaps printed in {mask.mask.name} "
-            f"({mask.mode}); {mask.hydrolysis_note}"
+            f"({mask.mode}); nothing is cut there. In the stain check the mask strips stay "
+            + (
+                "white: that is the mask, not unconverted precursor"
+                if mask.mode == "through-wall"
+                else "white, and so does the band of precursor the skin keeps unconverted "
+                "under each strip (by design); elsewhere the section must stain"
+            )
         )
         extra = mask.strip_area_mm2
         if extra <= 0:
             notes.append(
-                f"{head}. The strips are the designed gaps, so the plated area, hence C, and "
-                "the through-wall R of each pair are unchanged; the strips also cut the ionic "
-                "path between neighbouring pairs, which the estimate does not model"
+                f"{head}. The hydrolysis front cannot enter the mask, so the strips are the "
+                "designed gaps, not widened (a skin mask would be: "
+                f"{mask.hydrolysis_note}). The plated area, hence C, and the through-wall R "
+                "of each pair are unchanged; the strips also cut the ionic path between "
+                "neighbouring pairs, which the estimate does not model"
             )
         else:
             share = extra / max(p.part.plated_area_mm2, 1e-12)
             notes.append(
-                f"{head}. The skin strips are {mask.widening_mm:.2f} mm wider than the gaps and "
+                f"{head}. {mask.hydrolysis_note[0].upper()}{mask.hydrolysis_note[1:]}, also "
+                "sideways under the skin, so the skin strips are "
+                f"{mask.widening_mm:.2f} mm wider than the gaps and "
                 f"take {extra:.0f} mm2 ({100 * share:.1f} %) off the plated area: C, "
                 f"proportional to that area, drops by {100 * share:.1f} % (the estimate uses "
                 "the designed regions, so its C is that much high); the through-wall R of a "
