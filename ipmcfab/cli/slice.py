@@ -193,7 +193,10 @@ def slice_command(
         typer.echo(f"wrote {png}")
     for (path, text), r in zip(files, job.results, strict=True):
         info = analyze_gcode(text)
-        typer.echo(f"wrote {path}  ({r.name}, {job.material.name} on {job.printer.name})")
+        made = job.material.name
+        if mask_material is not None:
+            made += f" + mask {job.mask.name} (T1)"
+        typer.echo(f"wrote {path}  ({r.name}, {made} on {job.printer.name})")
         for line in _info_lines(info):
             typer.echo(line)
 
