@@ -8,6 +8,7 @@ hydrolysis, acid exchange, each plating cycle and segmentation, with their own d
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 from ipmcfab.process.protocol import Protocol
@@ -37,8 +38,12 @@ def print_rows(parts: Sequence[PartBuild]) -> list[TimelineRow]:
     clock = 0.0
     for part in parts:
         moves_min = part.gcode_info.estimated_time_s / 60.0
+        # A two-tool print also waits for each tool to reheat after its standby (an upper
+        # bound, from gcode-info); a one-tool print has no such waits.
+        tools = part.gcode_info.tools or ()
+        reheat_min = sum(t.reheat_wait_s for t in tools if math.isfinite(t.reheat_wait_s)) / 60
         for k, role in enumerate(part.roles):
-            duration = moves_min + PRINT_SETUP_MIN
+            duration = moves_min + reheat_min + PRINT_SETUP_MIN
             copy = f" ({k + 1} of {part.copies})" if part.copies > 1 else ""
             rows.append(
                 TimelineRow(
@@ -48,7 +53,8 @@ def print_rows(parts: Sequence[PartBuild]) -> list[TimelineRow]:
                     duration_min=duration,
                     hands_on_min=PRINT_HANDS_ON_MIN,
                     detail=f"`{part.files['gcode']}`: {moves_min:.1f} min of moves "
-                    f"+ {PRINT_SETUP_MIN:g} min heat-up and removal",
+                    + (f"+ {reheat_min:.1f} min tool reheats " if tools else "")
+                    + f"+ {PRINT_SETUP_MIN:g} min heat-up and removal",
                 )
             )
             clock += duration

@@ -26,10 +26,27 @@ def small_spec(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 @pytest.fixture(scope="module")
-def masked_dir(small_spec: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+def masked_build(small_spec: Path, tmp_path_factory: pytest.TempPathFactory):
     out = tmp_path_factory.mktemp("build") / "out"
-    build(small_spec, out, mask_material="fep-mask")
-    return out / "parts" / "small-actuator"
+    return build(small_spec, out, mask_material="fep-mask"), out
+
+
+@pytest.fixture(scope="module")
+def masked_dir(masked_build) -> Path:
+    return masked_build[1] / "parts" / "small-actuator"
+
+
+def test_print_time_includes_the_reheat_waits(masked_build) -> None:
+    from ipmcfab.workflow.timeline import PRINT_SETUP_MIN
+
+    result, _ = masked_build
+    info = result.parts[0].gcode_info
+    row = next(r for r in result.timeline.rows if r.stage == "print")
+    # 10 changes: T1 rises 280 -> 320 C five times, T0 240 -> 300 C five times, at 2 C/s
+    reheat_s = (5 * 40 + 5 * 60) / 2.0
+    assert sum(t.reheat_wait_s for t in info.tools) == pytest.approx(reheat_s)
+    expected = info.estimated_time_s / 60 + reheat_s / 60 + PRINT_SETUP_MIN
+    assert row.duration_min == pytest.approx(expected)
 
 
 def test_protocol_prints_the_gaps_instead_of_cutting_them(masked_dir: Path) -> None:
