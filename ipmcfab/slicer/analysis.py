@@ -182,6 +182,8 @@ def parse_moves(text: str) -> tuple[Moves, dict[str, Any]]:
     standby: dict[int, float] = {}
     waits: dict[int, float] = {}
     hottest: dict[int, float] = {}
+    heating: dict[int, tuple[float, float]] = {}  # tool -> (clock at the M104 up, degrees)
+    clock = 0.0  # seconds of moves so far, as analyze_gcode counts them
     changes: list[tuple[int, float]] = []  # (tool selected, z at the change)
     for number, raw in enumerate(text.splitlines(), start=1):
         line = raw.strip()
@@ -218,6 +220,9 @@ def parse_moves(text: str) -> tuple[Moves, dict[str, Any]]:
             if "F" in words:
                 feed = words["F"] / 60.0
             rows.append((x, y, z, nx, ny, nz, de, feed, role, tool))
+            if feed > 0:
+                step = math.dist((x, y, z), (nx, ny, nz)) or abs(de)
+                clock += step / feed
             x, y, z = nx, ny, nz
         elif head == "G92":
             words = _words(code[3:], number)
@@ -238,10 +243,16 @@ def parse_moves(text: str) -> tuple[Moves, dict[str, Any]]:
             facts[key] = max(facts[key], temp)
             if head in ("M104", "M109"):
                 which = int(words.get("T", tool))
+                rate = _rate(facts)
+                rise = max(0.0, temp - setpoint.get(which, temp))
                 if head == "M109":
-                    rise = max(0.0, temp - setpoint.get(which, temp))
-                    waits[which] = waits.get(which, 0.0) + rise
-                elif "T" in words and 0 < temp < hottest.get(which, math.inf):
+                    # degrees still to climb: a preheat (an M104 up, earlier) has had time
+                    start, climb = heating.pop(which, (clock, 0.0))
+                    left = max(0.0, climb - rate * (clock - start)) if rate > 0 else climb
+                    waits[which] = waits.get(which, 0.0) + max(rise, left)
+                elif rise > 0:
+                    heating[which] = (clock, rise)
+                elif "T" in words and 0 < temp < hottest.get(which, 0.0):
                     standby[which] = min(standby.get(which, temp), temp)
                 setpoint[which] = temp
                 hottest[which] = max(hottest.get(which, 0.0), temp)
@@ -353,6 +364,15 @@ def analyze_gcode(
         tool_changes=None if tools is None else len(changes),
         max_tool_changes_per_layer=None if tools is None else int(max(per_layer, default=0)),
     )
+
+
+def _rate(facts: dict[str, Any]) -> float:
+    """The header's heat_rate_c_per_s (C/s), 0 when absent or not a number."""
+    try:
+        value = float(facts.get("heat_rate_c_per_s", "0"))
+    except ValueError:
+        return 0.0
+    return value if math.isfinite(value) and value > 0 else 0.0
 
 
 def _tool_densities(text: str | None) -> dict[int, float]:

@@ -1,9 +1,11 @@
 """The two-tool program: T0 (part material) and T1 (mask) on a dual-extruder printer.
 
 Start: bed, then T1 to its standby while T0 heats to its print temperature and waits, home,
-select T0, prime line. Each tool change: the outgoing tool drops to its standby (``M104 T<a>``),
-the incoming tool is selected and waited for at its print temperature (``M109 T<b>``), E is
-reset, and it purges one layer of the tower before it prints the part. ``M109 T1`` also comes
+select T0, prime line. Before each tool change the incoming tool is set back to its print
+temperature (``M104 T<b>``) where the outgoing tool's remaining paths take about its reheat
+time (rise / ``heat_rate_c_per_s``). The change: the outgoing tool drops to its standby
+(``M104 T<a>``), the incoming tool is selected and waited for (``M109 T<b>``), E is reset, and
+it purges one layer of the tower before it prints the part. ``M109 T1`` also comes
 before T1's first extrusion. Each tool's speeds are limited by its own material's flow and feed
 limits. Marlin, RepRapFirmware and Klipper all take ``T<n>``, ``M104 T<n> S`` and ``M109 T<n> S``;
 tool offsets and parking are the firmware's (its tool-change configuration).
@@ -28,11 +30,12 @@ from ipmcfab.slicer.paths import ExtrusionPath, LayerPaths
 from ipmcfab.slicer.program import END_LIFT_MM, Z_SPEED_MM_S, _Emitter, prime_line_mm
 from ipmcfab.slicer.settings import SliceSettings
 from ipmcfab.slicer.writer import GcodeWriter
+from ipmcfab.specs.mask import MaskProperties
 from ipmcfab.specs.materials import Material
 from ipmcfab.specs.printer import Printer
 
 if TYPE_CHECKING:  # masked imports this module
-    from ipmcfab.slicer.masked import MaskedLayer
+    from ipmcfab.slicer.masked import MaskedLayer, ToolRun
 
 __all__ = ["TwoToolOutput", "write_two_tool_program", "TOWER_ROLE"]
 
@@ -152,18 +155,88 @@ class _Tools:
         self._book()
 
 
-def _run_paths(
-    em: _Emitter, lp: LayerPaths, z: float, speed: float, hop_mm: float, role: str | None
+Moves = list[tuple[list[float], list[float], list[float], list[float]]]
+
+
+def _seconds(lp: LayerPaths, moves: Moves) -> list[float]:
+    """Extruding time of each path of ``lp`` (s), from its moves' speeds."""
+    return [
+        float(np.sum(path.lengths_mm / np.asarray(move[3])))
+        for path, move in zip(lp.paths, moves, strict=True)
+    ]
+
+
+def _preheat_points(
+    runs: Sequence[ToolRun],
+    blocks: Sequence[Sequence[tuple[LayerPaths, Moves, str | None]]],
+    tools: _Tools,
+    masking: MaskProperties,
+) -> dict[tuple[int, int], tuple[float, str, str]]:
+    """Where each preheat goes: (run, block) -> (lead left there s, command, comment).
+
+    Before a change to tool b, b is set back to its print temperature where the outgoing
+    tool's remaining work (over all its consecutive runs, towers included) takes about b's
+    reheat time (rise / heat rate); its M109 then waits only for what that could not cover.
+    """
+    out: dict[tuple[int, int], tuple[float, str, str]] = {}
+    for i in range(1, len(runs)):
+        if not runs[i].change:
+            continue
+        b = runs[i].tool
+        lead = max(tools.active_c[b] - tools.standby_c[b], 0.0) / masking.heat_rate_c_per_s
+        command = (f"M104 T{b} S{tools.active_c[b]:g}", f"preheat T{b} for the coming change")
+        left, r, spot = lead, i - 1, (i - 1, len(blocks[i - 1]) - 1, lead)
+        while r >= 0:
+            for j in range(len(blocks[r]) - 1, -1, -1):
+                lp, moves, _ = blocks[r][j]
+                took = sum(_seconds(lp, moves))
+                spot = (r, j, left)
+                if took >= left:
+                    break
+                left -= took
+            else:
+                if runs[r].change or r == 0:
+                    break
+                r -= 1
+                continue
+            break
+        out[(spot[0], spot[1])] = (spot[2], *command)
+    return out
+
+
+def _write_paths(
+    em: _Emitter,
+    lp: LayerPaths,
+    moves: Moves,
+    z: float,
+    hop_mm: float,
+    role: str | None,
+    preheat: tuple[float, str, str] | None = None,
 ) -> None:
-    moves = em.paths(lp.paths, lp.height_mm, speed)
+    """Write the paths of ``lp``; ``preheat`` (lead s, command, comment) goes in before the
+    first path from which the rest take no longer than the lead (after them when ``lp`` has
+    no path)."""
+    at = None
+    if preheat is not None:
+        times = _seconds(lp, moves)
+        remaining = np.cumsum(times[::-1])[::-1]
+        late = np.flatnonzero(remaining <= preheat[0])
+        # no stretch short enough: the last path alone outlasts the lead, start with it
+        at = int(late[0]) if len(late) else max(len(times) - 1, 0)
     current = ""
-    for path, route, hop, move in zip(lp.paths, lp.travels, lp.hops, moves, strict=True):
+    for k, (path, route, hop, move) in enumerate(
+        zip(lp.paths, lp.travels, lp.hops, moves, strict=True)
+    ):
+        if preheat is not None and k == at:
+            em.w.raw(preheat[1], preheat[2])
         em.travel(route, hop, z, hop_mm)
         name = role or path.role
         if name != current:
             current = name
             em.w.comment(f"TYPE:{name}")
         em.w.extrude_lists(*move)
+    if preheat is not None and at == len(lp.paths):
+        em.w.raw(preheat[1], preheat[2])
 
 
 def write_two_tool_program(
@@ -216,23 +289,36 @@ def write_two_tool_program(
         )
     prime = emitters[0].volume
     tower = [0.0, 0.0]
+    # First every run's moves (tower first, then the part), so that the time each takes is
+    # known before anything is written.
+    blocks: list[list[tuple[LayerPaths, Moves, str | None]]] = []
+    for layer in layers:
+        for run in layer.runs:
+            em = emitters[run.tool]
+            speed = em.p.first_layer_speed_mm_s if layer.index == 0 else em.p.print_speed_mm_s
+            block: list[tuple[LayerPaths, Moves, str | None]] = []
+            if run.tower is not None:
+                before = em.volume
+                block.append(
+                    (run.tower, em.paths(run.tower.paths, run.tower.height_mm, speed), TOWER_ROLE)
+                )
+                tower[run.tool] += em.volume - before
+            block.append((run.paths, em.paths(run.paths.paths, run.paths.height_mm, speed), None))
+            blocks.append(block)
+    preheats = _preheat_points([r for layer in layers for r in layer.runs], blocks, tools, m)
+    k = 0
     for layer in layers:
         z = float(layer.top_z_mm)
-        first = layer.index == 0
         w.comment(f"LAYER:{layer.index}")
         w.comment(f"Z:{z:.4f} HEIGHT:{layer.height_mm:.4f}")
         w.move_z(z, Z_SPEED_MM_S)
         for run in layer.runs:
             if run.change:
                 tools.change(run.tool, z, settings.z_hop_mm, printer.build_z_mm)
-            em = emitters[run.tool]
-            p = em.p
-            speed = p.first_layer_speed_mm_s if first else p.print_speed_mm_s
-            if run.tower is not None:
-                before = em.volume
-                _run_paths(em, run.tower, z, speed, settings.z_hop_mm, TOWER_ROLE)
-                tower[run.tool] += em.volume - before
-            _run_paths(em, run.paths, z, speed, settings.z_hop_mm, None)
+            for j, (lp, moves, role) in enumerate(blocks[k]):
+                mark = preheats.get((k, j))
+                _write_paths(emitters[run.tool], lp, moves, z, settings.z_hop_mm, role, mark)
+            k += 1
     tools.finish()
     top = float(layers[-1].top_z_mm) if layers else z0
     w.comment("TYPE:end")

@@ -6,6 +6,7 @@ import json
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from ipmcfab.errors import SliceError, SpecError
@@ -39,12 +40,34 @@ def masked_dir(masked_build) -> Path:
 def test_print_time_includes_the_reheat_waits(masked_build) -> None:
     from ipmcfab.workflow.timeline import PRINT_SETUP_MIN
 
-    result, _ = masked_build
+    result, out = masked_build
     info = result.parts[0].gcode_info
     row = next(r for r in result.timeline.rows if r.stage == "print")
-    # 10 changes: T1 rises 280 -> 320 C five times, T0 240 -> 300 C five times, at 2 C/s
-    reheat_s = (5 * 40 + 5 * 60) / 2.0
-    assert sum(t.reheat_wait_s for t in info.tools) == pytest.approx(reheat_s)
+    # Oracle: each change's tool climbs from standby (T1 280 -> 320, T0 240 -> 300 C) at
+    # 2 C/s from its preheat line; it waits for what the moves in between (length / feed,
+    # read here from the file) did not cover.
+    text = (out / "parts" / "small-actuator" / "small-actuator.gcode").read_text()
+    rise = {"0": 60.0, "1": 40.0}
+    clock, pos, feed, started, reheat_s = 0.0, [0.0, 0.0, 0.0], 0.0, {}, 0.0
+    for line in text.splitlines():
+        code = line.split(";")[0].split()
+        if not code:
+            continue
+        if code[0] in ("G0", "G1"):
+            words = {w[0]: float(w[1:]) for w in code[1:]}
+            feed = words.get("F", feed * 60) / 60
+            new = [words.get(k, v) for k, v in zip("XYZ", pos, strict=True)]
+            step = float(np.linalg.norm(np.subtract(new, pos))) or abs(words.get("E", 0.0))
+            clock += step / feed if feed else 0.0
+            pos = new
+        elif code[0] == "M104" and "preheat" in line:
+            started[code[1][1]] = clock
+        elif code[0] == "M109" and code[1][1] in started:
+            tool = code[1][1]
+            reheat_s += max(0.0, rise[tool] / 2.0 - (clock - started.pop(tool)))
+    assert len(started) == 0 and info.tool_changes == 10
+    assert sum(t.reheat_wait_s for t in info.tools) == pytest.approx(reheat_s, abs=0.5)
+    assert reheat_s < (5 * 40 + 5 * 60) / 2.0  # the preheat saves waiting
     expected = info.estimated_time_s / 60 + reheat_s / 60 + PRINT_SETUP_MIN
     assert row.duration_min == pytest.approx(expected)
 
