@@ -298,9 +298,12 @@ def write_two_tool_program(
             speed = em.p.first_layer_speed_mm_s if layer.index == 0 else em.p.print_speed_mm_s
             block: list[tuple[LayerPaths, Moves, str | None]] = []
             if run.tower is not None:
+                # The tower only takes the purge: above the first layer it goes as fast as
+                # the material's flow and feed limits let it (the emitter caps the speed).
+                fast = speed if layer.index == 0 else em.p.travel_speed_mm_s
                 before = em.volume
                 block.append(
-                    (run.tower, em.paths(run.tower.paths, run.tower.height_mm, speed), TOWER_ROLE)
+                    (run.tower, em.paths(run.tower.paths, run.tower.height_mm, fast), TOWER_ROLE)
                 )
                 tower[run.tool] += em.volume - before
             block.append((run.paths, em.paths(run.paths.paths, run.paths.height_mm, speed), None))
