@@ -60,11 +60,12 @@ def _tool_lines(info: GcodeInfo) -> list[str]:
     for t in info.tools:
         mass = "-" if t.filament_g is None else f"{t.filament_g:.3f} g"
         standby = "-" if t.standby_temp_c is None else f"{t.standby_temp_c:g} C"
+        waits = f"{t.reheat_wait_s / 60:.1f} min" if math.isfinite(t.reheat_wait_s) else "-"
         lines.append(
             f"  T{t.tool}                  part {t.part_mm3:.1f} mm^3, tower/prime "
             f"{t.auxiliary_mm3:.1f} mm^3, filament {t.filament_mm:.1f} mm ({mass}); "
-            f"{t.estimated_time_s / 60:.1f} min moving, reheat waits <= "
-            f"{t.reheat_wait_s / 60:.1f} min; {t.max_nozzle_temp_c:g} C, standby {standby}; "
+            f"{t.estimated_time_s / 60:.1f} min moving, reheat waits <= {waits}; "
+            f"{t.max_nozzle_temp_c:g} C, standby {standby}; "
             f"max flow {t.max_volumetric_flow_mm3_s:.3f} mm^3/s"
         )
     return lines

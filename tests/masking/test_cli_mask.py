@@ -49,3 +49,21 @@ def test_mask_mode_without_a_mask_is_refused(tmp_path: Path) -> None:
     )
     assert res.exit_code == 2 and "--mask-mode" in res.output
     assert not (tmp_path / "x.gcode").exists()
+
+
+def test_gcode_info_splits_a_foreign_two_tool_file_by_tool(tmp_path: Path) -> None:
+    # Three 10 mm moves of 1 mm filament each: T0, T1, T0; no ipmcfab header (no heat rate).
+    text = (
+        "G21\nG90\nM83\nM104 T0 S210\nM109 T0 S210\nT0\nG1 X10 Y0 E1 F600\n"
+        "T1\nM109 T1 S220\nG1 X10 Y10 E1 F600\nT0\nG1 X0 Y10 E1\n"
+    )
+    path = tmp_path / "two.gcode"
+    path.write_text(text)
+    doc = json.loads(runner.invoke(app, ["gcode-info", str(path), "--json"]).output)
+    assert doc["tool_changes"] == 2
+    tools = {t["tool"]: t for t in doc["tools"]}
+    assert tools[0]["filament_mm"] == 2.0 and tools[1]["filament_mm"] == 1.0
+    assert tools[0]["estimated_time_s"] == 2.0 and tools[1]["estimated_time_s"] == 1.0
+    assert tools[1]["max_nozzle_temp_c"] == 220 and tools[1]["reheat_wait_s"] is None
+    text_out = runner.invoke(app, ["gcode-info", str(path)]).output
+    assert "reheat waits <= -" in text_out and "nan" not in text_out
