@@ -118,6 +118,17 @@ def build_command(
     calibration: Path | None = typer.Option(
         None, "--calibration", help="Calibration of 'ipmcfab calibrate' for the robot's estimate."
     ),
+    mask_material: str | None = typer.Option(
+        None,
+        "--mask-material",
+        help="Print the electrode gaps in this mask material as tool T1 (e.g. fep-mask); the "
+        "protocol then cuts none of them. See docs/masking.md.",
+    ),
+    mask_mode: str | None = typer.Option(
+        None,
+        "--mask-mode",
+        help="With --mask-material: 'through-wall' (an insulating strip, the default) or 'skin'.",
+    ),
 ) -> None:
     """Build every part's files, G-code and protocol, the robot's gait, and a report."""
     from ipmcfab.workflow import build
@@ -127,7 +138,14 @@ def build_command(
     start = time.perf_counter()
     with _stage_bars(not quiet) as progress:
         result = build(
-            source, out_dir, seed, progress, evaluations=evaluations, calibration=calibration
+            source,
+            out_dir,
+            seed,
+            progress,
+            evaluations=evaluations,
+            calibration=calibration,
+            mask_material=mask_material,
+            mask_mode=mask_mode,
         )
     for line in summary_lines(result, time.perf_counter() - start):
         typer.echo(line)
