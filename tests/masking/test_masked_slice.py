@@ -26,7 +26,8 @@ from ipmcfab.specs.printer import load_printer
 
 SMALL = ("height_mm=1", "pocket_height_mm=0.5")
 #: sha256 of the G-code of linear-actuator with SMALL, computed with the code of main at
-#: 4adbb9d (the slicer's 1 nm section rounding merged, no mask code yet): the single-material path must not change.
+#: 4adbb9d (the slicer's 1 nm section rounding merged, no mask code yet): the single-material
+#: path must not change.
 MAIN_SHA256 = "80b695c137b7dae9cf17ab21b55c1bf8f8ea0952942bb28feb47921824c03cbb"
 
 
