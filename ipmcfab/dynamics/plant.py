@@ -5,16 +5,20 @@ the ideal model, each seeded and configurable in :class:`PlantOptions`:
 
 * **Stiction** on the legs (the paper blames it for 2.15 vs 2.9 cm/min): see ``stiction.py``.
   The band is a fraction of the bodies' force (:meth:`RobotPlant.stiction_force_n`); the
-  default is calibrated so that the nominal plant (no scatter, fresh actuators) crawls at the
-  paper's measured 2.15 cm/min with its optimised LBBL gait.
-* **Degradation**: each actuator's alpha (bodies) and C (all) shrink with the charge it has
-  passed, ``factor = floor + (1 - floor) exp(-Q / Q_scale)``, Q the integral of |current|
-  summed over every run so far (the paper's robot fell below a quarter of its initial
-  performance over its optimisation campaign, Conclusions). Parameters are updated between
-  runs, not within one (a 60 s run passes a few per cent of a scale).
+  fraction is fitted (``calibration.FITTED_STICTION_BAND_FRAC``) so that the nominal plant (no
+  scatter, fresh actuators) crawls at the paper's measured 2.15 cm/min with its LBBL gait.
+* **Degradation**: each actuator's alpha (bodies) and C (all) shrink with the wear charge it
+  has passed, ``factor = floor + (1 - floor) exp(-Q / Q_scale)``, Q the integral of |current|
+  summed over every run so far, weighted by ``(amplitude / 3 V) ** wear_voltage_exponent``.
+  The scale is fitted (``calibration.FITTED_ALPHA_CHARGE_SCALE_C``) so that a fixed gait falls
+  to 0.5 / 2.15 of its first speed on the 40th trial, like the paper's robot over its campaign
+  (Conclusions, Fig. 9). ``plant_preset("harsh")`` wears ten times faster than the scales used
+  before the fit (``"previous"``): below a quarter within 8 runs. Parameters are updated
+  between runs, not within one.
 * **Scatter** between nominally identical actuators: every R, C, alpha, k, b, node mass and
-  node friction is multiplied by a log-normal factor of standard deviation ``scatter_frac``,
-  drawn once when the plant is built (it is one physical robot).
+  node friction is multiplied by a log-normal factor drawn once when the plant is built (it is
+  one physical robot). Its log-standard deviation per parameter is the spread between Table 1's
+  nominally similar actuators (:data:`TABLE1_LOG_SD`), or one ``scatter_frac`` for all.
 * **Measurement noise** on the speed, as a camera-tracked 60 s displacement would have.
 """
 
@@ -24,6 +28,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from pydantic import Field
 
+from ipmcfab.dynamics.calibration import (
+    CAPACITANCE_TO_ALPHA_SCALE,
+    FITTED_ALPHA_CHARGE_SCALE_C,
+    FITTED_STICTION_BAND_FRAC,
+)
 from ipmcfab.dynamics.chain import PHYSICAL_FIELDS, ChainModel
 from ipmcfab.dynamics.drive import DEFAULT_AMPLITUDE_V, DEFAULT_DRIVE, Drive, check_memory
 from ipmcfab.dynamics.simulate import check_gaits
@@ -31,7 +40,15 @@ from ipmcfab.dynamics.stiction import StictionRun, simulate_with_stiction, stict
 from ipmcfab.errors import SpecError
 from ipmcfab.specs.base import Spec
 
-__all__ = ["PlantOptions", "RobotPlant", "STICTION_REFERENCE_V"]
+__all__ = [
+    "PlantOptions",
+    "RobotPlant",
+    "STICTION_REFERENCE_V",
+    "TABLE1_LOG_SD",
+    "ALPHA_LOG_SD",
+    "PLANT_PRESETS",
+    "plant_preset",
+]
 
 #: Voltage of the bodies' reference force that the stiction band is a fraction of (the paper's
 #: 3 V drive), fixed so the band does not follow the gait's own amplitude.
@@ -39,18 +56,41 @@ STICTION_REFERENCE_V = DEFAULT_AMPLITUDE_V
 
 FloatArray = NDArray[np.float64]
 
+#: Part-to-part scatter of Table 1 (source: Carrico et al. 2019, Table 1, rows "Body-actuator
+#: one/two" and "Leg-actuator one/two/three"): the sample standard deviation (ddof = 1) of the
+#: natural log of each parameter over the nominally similar actuators, i.e. the log-normal
+#: sigma (close to the coefficient of variation at these sizes). Keys: (ChainModel field, part),
+#: part "body" or "leg" for per-actuator fields, "end" (m1) or "inner" (m2) for node masses.
+#: Two bodies and three legs are few: each value is uncertain by about its own size (a chi
+#: distribution with 1 or 2 degrees of freedom); ``tests/dynamics/test_plant.py`` recomputes
+#: them from the shipped Table 1.
+TABLE1_LOG_SD: dict[tuple[str, str], float] = {
+    ("resistance_ohm", "body"): 0.438,  # 140, 260 ohm
+    ("resistance_ohm", "leg"): 0.382,  # 100, 170, 210 ohm
+    ("capacitance_f", "body"): 0.287,  # 16, 24 mF
+    ("capacitance_f", "leg"): 0.039,  # 55, 56, 52 mF
+    ("stiffness_n_per_m", "body"): 0.490,  # 1.30, 0.65 N/cm
+    ("damping_n_s_per_m", "body"): 0.046,  # 59, 63 dyn s/cm
+    ("node_friction_n_s_per_m", "body"): 0.013,  # c: 56, 57 dyn s/cm
+    ("node_mass_kg", "end"): 0.109,  # m1: 1.4, 1.2 g
+    ("node_mass_kg", "inner"): 0.252,  # m2: 1.0, 0.7 g
+}
+#: Scatter of alpha, which Table 1 does not measure. assumption: 0.1, the plant's earlier
+#: uniform scatter (the paper: identical actuators behave "appreciably differently", ref. 31).
+ALPHA_LOG_SD = 0.1
+
 
 class PlantOptions(Spec):
-    """Departures of the plant from the ideal model; every default is an assumption."""
+    """Departures of the plant from the ideal model; the fitted defaults name their target."""
 
     stiction_band_frac: float = Field(
-        default=1.147e-3,
+        default=FITTED_STICTION_BAND_FRAC,
         ge=0,
         le=0.1,
         description=(
             "Stiction band of a closed leg as a fraction of the bodies' reference force "
-            "(mean alpha C x 3 V, as degraded). assumption: calibrated so the nominal plant "
-            "gives the paper's measured 2.15 cm/min with the optimised LBBL gait."
+            "(mean alpha C x 3 V, as degraded). fitted: the nominal plant gives the paper's "
+            "measured 2.15 cm/min with the paper's LBBL gait (calibration.py)."
         ),
     )
     stiction_open_frac: float = Field(
@@ -63,32 +103,50 @@ class PlantOptions(Spec):
         ),
     )
     alpha_charge_scale_c: float = Field(
-        default=10.0,
+        default=FITTED_ALPHA_CHARGE_SCALE_C,
         gt=0,
         description=(
-            "Charge (C) over which alpha decays by 1/e towards its floor. assumption: chosen "
-            "with the floor so the paper gait falls below 1/4 of its first speed after ~50 runs."
+            "Wear charge (C) over which alpha decays by 1/e towards its floor. fitted: the "
+            "paper gait, run 40 times, is at 0.5 / 2.15 of its first speed on the 40th run."
         ),
     )
     alpha_floor_frac: float = Field(
-        default=0.1, ge=0, le=1, description="Fraction of alpha left when fully degraded."
+        default=0.1,
+        ge=0,
+        le=1,
+        description="Fraction of alpha left when fully degraded (assumption).",
     )
     capacitance_charge_scale_c: float = Field(
-        default=30.0,
+        default=CAPACITANCE_TO_ALPHA_SCALE * FITTED_ALPHA_CHARGE_SCALE_C,
         gt=0,
-        description="Charge (C) over which C decays by 1/e towards its floor (assumption).",
+        description=(
+            "Wear charge (C) over which C decays by 1/e towards its floor: three times alpha's "
+            "(assumption on the ratio; the scale follows the fitted alpha scale)."
+        ),
     )
     capacitance_floor_frac: float = Field(
         default=0.3, ge=0, le=1, description="Fraction of C left when fully degraded."
     )
+    wear_voltage_exponent: float = Field(
+        default=1.0,
+        ge=0,
+        le=4,
+        description=(
+            "Wear charge = charge passed x (amplitude / 3 V) ** this. assumption: wear per "
+            "coulomb grows with the drive voltage (the paper: degradation especially above "
+            "the electrolysis voltage, Conclusions); 1 makes wear follow charge x voltage, an "
+            "energy; 0 is wear by charge alone. At the paper's 3 V it changes nothing."
+        ),
+    )
     degradation: bool = Field(default=True, description="Degrade alpha and C with charge.")
-    scatter_frac: float = Field(
-        default=0.1,
+    scatter_frac: float | None = Field(
+        default=None,
         ge=0,
         le=1,
         description=(
-            "Log-normal standard deviation of every actuator parameter. assumption: the paper "
-            "notes identical actuators behave appreciably differently (its ref. 31)."
+            "Log-normal standard deviation of every actuator parameter; None (default) takes "
+            "each parameter's spread between Table 1's similar actuators (TABLE1_LOG_SD; alpha, "
+            "not in Table 1, ALPHA_LOG_SD); 0 is no scatter."
         ),
     )
     speed_noise_cm_min: float = Field(
@@ -108,14 +166,60 @@ class PlantOptions(Spec):
     )
 
 
-def _scatter(model: ChainModel, sigma: float, rng: np.random.Generator) -> ChainModel:
+#: Named plants. "paper": the defaults (wear fitted to the paper's campaign: the paper gait at
+#: 0.233 of its first speed on the 40th run). "previous": the wear scales chosen by hand before
+#: that fit (alpha 10 C, C 30 C), which on the current model leave the nominal plant's paper
+#: gait at 0.32 of its first speed on run 40, gentler than the paper. "harsh": wear ten times
+#: faster than "previous" (alpha 1 C, C 3 C), below a quarter of the first speed within 8 runs,
+#: the little-left-to-track plant issue 20 describes. The scales of both are assumptions.
+PLANT_PRESETS: dict[str, dict[str, float]] = {
+    "paper": {},
+    "previous": {"alpha_charge_scale_c": 10.0, "capacitance_charge_scale_c": 30.0},
+    "harsh": {"alpha_charge_scale_c": 1.0, "capacitance_charge_scale_c": 3.0},
+}
+
+
+def plant_preset(name: str, **changes: object) -> PlantOptions:
+    """The named :data:`PLANT_PRESETS` entry as :class:`PlantOptions`, with ``changes`` applied.
+
+    Raises:
+        SpecError: an unknown name (field ``preset``).
+    """
+    if name not in PLANT_PRESETS:
+        raise SpecError(
+            f"plant preset {name!r} is unknown: use one of {', '.join(PLANT_PRESETS)}",
+            field="preset",
+        )
+    return PlantOptions(**{**PLANT_PRESETS[name], **changes})
+
+
+def _log_sd(model: ChainModel, name: str, sigma: float | None) -> FloatArray:
+    """(len of field,) log-normal sigma of each entry of ChainModel field ``name``."""
+    size = getattr(model, name).shape[0]
+    if sigma is not None:
+        return np.full(size, float(sigma))
+    if name == "alpha_n_per_c":
+        return np.full(size, ALPHA_LOG_SD)
+    if name in ("resistance_ohm", "capacitance_f"):
+        n_b = model.n_bodies
+        return np.array([TABLE1_LOG_SD[(name, "body" if i < n_b else "leg")] for i in range(size)])
+    if name == "node_mass_kg":
+        return np.array(
+            [TABLE1_LOG_SD[(name, "end" if i in (0, size - 1) else "inner")] for i in range(size)]
+        )
+    return np.full(size, TABLE1_LOG_SD[(name, "body")])
+
+
+def _scatter(model: ChainModel, sigma: float | None, rng: np.random.Generator) -> ChainModel:
     """Multiply every per-actuator parameter by an independent log-normal factor."""
     if sigma == 0:
         return model
     changes = {}
     for name in PHYSICAL_FIELDS:
         values = getattr(model, name)
-        changes[name] = values * np.exp(sigma * rng.standard_normal(values.shape))
+        changes[name] = values * np.exp(
+            _log_sd(model, name, sigma) * rng.standard_normal(values.shape)
+        )
     # The grip threshold follows the leg's own (scattered) capacitance.
     n_b = model.n_bodies
     changes["grip_capacitance_f"] = changes["capacitance_f"][n_b:]
@@ -144,6 +248,7 @@ class RobotPlant:
         rng = np.random.default_rng(self.seed)
         self._scattered = _scatter(self.nominal_model, self.options.scatter_frac, rng)
         self._rng = rng
+        #: (n_a,) wear charge so far (C): charge passed, weighted by the drive voltage.
         self.charge_passed_c = np.zeros(self.nominal_model.n_actuators)
         self.n_runs = 0
         self.last_run: StictionRun | None = None
@@ -193,6 +298,12 @@ class RobotPlant:
             self.options.step_s,
         )
 
+    def wear_charge_c(self, run: StictionRun, drive: Drive) -> FloatArray:
+        """(n_a,) wear charge of one run: charge passed x (amplitude / 3 V) ** exponent."""
+        amplitude = drive.amplitudes(self.nominal_model.n_actuators)
+        weight = (amplitude / STICTION_REFERENCE_V) ** self.options.wear_voltage_exponent
+        return np.asarray(run.charge_passed_c * weight, dtype=float)
+
     def stiction_force_n(self, model: ChainModel | None = None) -> float:
         """The closed-leg stiction band (N): ``stiction_band_frac`` x mean(alpha C) x 3 V.
 
@@ -218,7 +329,7 @@ class RobotPlant:
         """
         result = self._simulate(phases_deg, drive)
         self.last_run = result
-        self.charge_passed_c = self.charge_passed_c + result.charge_passed_c
+        self.charge_passed_c = self.charge_passed_c + self.wear_charge_c(result, drive)
         self.n_runs += 1
         noise = self.options.speed_noise_cm_min * self._rng.standard_normal()
         return float(result.speed_cm_min + noise)
