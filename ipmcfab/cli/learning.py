@@ -92,6 +92,10 @@ def optimize(
 def hypotheses(
     robot: str = typer.Option("crawler-lbbl", help="Robot preset (the paper uses LBBL)."),
     seeds: int = typer.Option(10, help="Repeats per method, noise level and initial gait."),
+    plant_seeds: int = typer.Option(30, help="Runs per method on the plant."),
+    jobs: int | None = typer.Option(
+        None, help="Worker processes (default: all cores); results do not depend on it."
+    ),
     out: Path = typer.Option(Path("hypotheses"), "-o", "--out", help="Output folder."),
     plant: bool = typer.Option(True, help="Also run uniform vs sim-trained prior on the plant."),
     bo_evaluations: int = typer.Option(50, "--bo-evals", help="BO budget per run on the model."),
@@ -111,6 +115,7 @@ def hypotheses(
 
     design = HypothesisDesign(
         seeds=seeds,
+        plant_seeds=plant_seeds,
         bo_evaluations=bo_evaluations,
         pg_evaluations=pg_evaluations,
         plant_evaluations=plant_evaluations,
@@ -129,17 +134,18 @@ def hypotheses(
     from ipmcfab.learning.threads import one_blas_thread
 
     with one_blas_thread(), progress_bar("hypotheses") as progress:
-        results = run_hypotheses(rob, design, progress)
+        results = run_hypotheses(rob, design, progress, jobs=jobs)
     if not results.runs:
         fail("interrupted before the first run finished: nothing was written")
     write_results(results, out)
     typer.echo(summary_table(summarize(results)))
     for v in verdicts(results):
-        typer.echo(f"{v.name}: {'holds' if v.holds else 'does NOT hold'} - {v.detail}")
+        typer.echo(f"{v.name}: {v.outcome} - {v.statement}")
     state = " (interrupted: partial)" if results.interrupted else ""
     typer.echo(
         f"wrote {out}/hypotheses.md, hypotheses.json, fig6_convergence.png"
-        f"{', fig9_plant.png' if plant else ''} in {results.seconds:.0f} s{state}"
+        f"{', fig9_plant.png' if plant else ''} in {results.seconds:.0f} s on {results.jobs} "
+        f"worker(s){state}"
     )
     if results.interrupted:
         raise typer.Exit(130)  # the shell's status for Ctrl-C; the partial report is written

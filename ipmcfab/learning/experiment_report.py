@@ -3,8 +3,10 @@
 Files (written into a temporary folder, then moved into ``out_dir`` only when complete; other
 files already in ``out_dir`` are kept):
 
-- ``hypotheses.md``: the design, the optimum, the summary table and the verdicts;
-- ``hypotheses.json``: the same numbers plus every run's per-evaluation scores;
+- ``hypotheses.md``: the design, the optimum, the summary table and the verdicts with their
+  intervals;
+- ``hypotheses.json``: the same numbers plus every run's per-evaluation scores, and the
+  versions (numpy, scipy, ipmcfab) and machine they were measured with;
 - ``fig6_convergence.png``: noise-free speed of the recommended gait against evaluation, one
   panel per method (rows) and noise level (columns), every run thin and the median thick;
 - ``fig9_plant.png``: measured speed per evaluation on the plant for both priors.
@@ -21,6 +23,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ipmcfab.io import atomic_directory
+from ipmcfab.learning.experiment_stats import Criterion, Interval
 from ipmcfab.learning.experiments import (
     BO_BEST,
     BO_KNOWN,
@@ -29,34 +32,129 @@ from ipmcfab.learning.experiments import (
     PG,
     HypothesisResults,
     SummaryRow,
+    Verdict,
     summarize,
     verdicts,
 )
 
-__all__ = ["results_to_dict", "results_to_markdown", "write_results", "summary_table"]
+__all__ = [
+    "results_to_dict",
+    "results_to_markdown",
+    "write_results",
+    "summary_table",
+    "verdict_table",
+]
 
 
 def _fmt(value: float, budget: int) -> str:
     return f">{budget}" if value > budget else f"{value:g}"
 
 
+def _ci(interval: Interval | None, budget: int) -> str:
+    if interval is None:
+        return ""
+    return f" [{_fmt(interval.low, budget)}, {_fmt(interval.high, budget)}]"
+
+
+def _share(count: int, n: int, interval: Interval | None) -> str:
+    text = f"{count}/{n}"
+    if interval is not None:
+        text += f" [{100 * interval.low:.0f}-{100 * interval.high:.0f} %]"
+    return text
+
+
 def summary_table(rows: list[SummaryRow]) -> str:
-    """The Markdown table of evaluations to 90 % and 95 % (median [IQR]) per method and noise."""
+    """The Markdown table per method and noise: median evaluations to 90 % and 95 % with their
+    95 % bootstrap intervals, and the runs reaching each level with the interval of the
+    fraction."""
     lines = [
-        "| part | method | noise | runs | budget | to 90 %: median [IQR] | reached | "
-        "to 95 %: median [IQR] | reached | final / optimum |",
-        "|---|---|---|---:|---:|---|---:|---|---:|---:|",
+        "| part | method | noise | runs | budget | to 90 %: median [95 % CI] | reached [CI] | "
+        "to 95 %: median [95 % CI] | reached [CI] | final / optimum |",
+        "|---|---|---|---:|---:|---|---|---|---|---:|",
     ]
     for r in rows:
         b = r.budget
         lines.append(
             f"| {r.part} | {r.method} | {r.noise} | {r.n_runs} | {b} | "
-            f"{_fmt(r.median_90, b)} [{_fmt(r.iqr_90[0], b)}, {_fmt(r.iqr_90[1], b)}] | "
-            f"{r.reached_90}/{r.n_runs} | "
-            f"{_fmt(r.median_95, b)} [{_fmt(r.iqr_95[0], b)}, {_fmt(r.iqr_95[1], b)}] | "
-            f"{r.reached_95}/{r.n_runs} | {r.final_fraction_median:.3f} |"
+            f"{_fmt(r.median_90, b)}{_ci(r.median_90_ci, b)} | "
+            f"{_share(r.reached_90, r.n_runs, r.reached_90_ci)} | "
+            f"{_fmt(r.median_95, b)}{_ci(r.median_95_ci, b)} | "
+            f"{_share(r.reached_95, r.n_runs, r.reached_95_ci)} | "
+            f"{r.final_fraction_median:.3f} |"
         )
     return "\n".join(lines)
+
+
+def _num(value: float) -> str:
+    return f"{value:+.3g}".replace("inf", "inf")
+
+
+def _criterion_cells(c: Criterion, budgets: tuple[int, int]) -> tuple[str, str]:
+    if c.name.startswith("median"):
+        return (
+            f"{_fmt(c.a.point, budgets[0])}{_ci(c.a, budgets[0])}",
+            f"{_fmt(c.b.point, budgets[1])}{_ci(c.b, budgets[1])}",
+        )
+    return (
+        f"{c.a.point:.3f} [{c.a.low:.3f}, {c.a.high:.3f}]",
+        f"{c.b.point:.3f} [{c.b.low:.3f}, {c.b.high:.3f}]",
+    )
+
+
+def verdict_table(found: list[Verdict], budgets: dict[str, int]) -> str:
+    """Every comparison behind the verdicts: A and B with their intervals, the difference
+    (claim: below 0) with its 95 % interval, and each criterion's outcome."""
+    lines = [
+        "| hypothesis | case | criterion | A [95 % CI] | B [95 % CI] | difference [95 % CI] | "
+        "outcome |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for v in found:
+        for comp in v.comparisons:
+            pair = (budgets.get(comp.method_a, 0), budgets.get(comp.method_b, 0))
+            for c in comp.criteria:
+                a, b = _criterion_cells(c, pair)
+                d = c.difference
+                lines.append(
+                    f"| {v.name}: {comp.method_a} vs {comp.method_b} | {comp.noise} | {c.name} | "
+                    f"{a} | {b} | {_num(d.point)} [{_num(d.low)}, {_num(d.high)}] | "
+                    f"{c.outcome} |"
+                )
+    return "\n".join(lines)
+
+
+def _interval_dict(i: Interval | None) -> dict[str, float] | None:
+    return None if i is None else {"point": i.point, "low": i.low, "high": i.high}
+
+
+def _verdict_dict(v: Verdict) -> dict[str, Any]:
+    return {
+        "name": v.name,
+        "statement": v.statement,
+        "outcome": v.outcome,
+        "holds": v.holds,
+        "detail": v.detail,
+        "comparisons": [
+            {
+                "noise": c.noise,
+                "a": c.method_a,
+                "b": c.method_b,
+                "outcome": c.outcome,
+                "criteria": [
+                    {
+                        "name": k.name,
+                        "a": _interval_dict(k.a),
+                        "b": _interval_dict(k.b),
+                        "difference": _interval_dict(k.difference),
+                        "strict": k.strict,
+                        "outcome": k.outcome,
+                    }
+                    for k in c.criteria
+                ],
+            }
+            for c in v.comparisons
+        ],
+    }
 
 
 def results_to_dict(results: HypothesisResults) -> dict[str, Any]:
@@ -66,8 +164,11 @@ def results_to_dict(results: HypothesisResults) -> dict[str, Any]:
         "robot": results.robot,
         "interrupted": results.interrupted,
         "seconds": results.seconds,
+        "jobs": results.jobs,
+        "environment": results.environment,
         "design": {
             "seeds": d.seeds,
+            "plant_seeds": d.plant_seeds,
             "snrs": [None if np.isinf(s) else s for s in d.snrs],
             "initial_gaits_deg": [list(g) for g in d.initial_gaits_deg],
             "bo_evaluations": d.bo_evaluations,
@@ -102,13 +203,14 @@ def results_to_dict(results: HypothesisResults) -> dict[str, Any]:
                 "median_95": r.median_95,
                 "iqr_95": list(r.iqr_95),
                 "final_fraction_median": r.final_fraction_median,
+                "median_90_ci": _interval_dict(r.median_90_ci),
+                "median_95_ci": _interval_dict(r.median_95_ci),
+                "reached_90_ci": _interval_dict(r.reached_90_ci),
+                "reached_95_ci": _interval_dict(r.reached_95_ci),
             }
             for r in summarize(results)
         ],
-        "verdicts": [
-            {"name": v.name, "statement": v.statement, "holds": v.holds, "detail": v.detail}
-            for v in verdicts(results)
-        ],
+        "verdicts": [_verdict_dict(v) for v in verdicts(results)],
         "runs": [
             {
                 "part": run.part,
@@ -136,8 +238,9 @@ def results_to_markdown(results: HypothesisResults) -> str:
         "",
         f"- Optimum (dense {d.grid_step_deg:g} deg grid, refined): free phases "
         f"{np.round(opt.phases_deg, 1).tolist()} deg, {opt.speed_cm_min:.4f} cm/min.",
-        f"- Noise: {snrs}; noise std = optimum speed / SNR. Seeds: {d.seeds}; initial gaits "
-        f"{[list(g) for g in d.initial_gaits_deg]} deg.",
+        f"- Noise: {snrs}; noise std = optimum speed / SNR. Seeds: {d.seeds} on the model, "
+        f"{d.plant_seeds} on the plant; initial gaits {[list(g) for g in d.initial_gaits_deg]} "
+        "deg.",
         f"- Budgets: BO {d.bo_evaluations}, PG {d.pg_evaluations}, plant {d.plant_evaluations} "
         "evaluations. A run that never reaches a level counts as budget + 1 (shown as >budget).",
         "- Scored on the noise-free speed of the gait each method recommends after each "
@@ -150,15 +253,25 @@ def results_to_markdown(results: HypothesisResults) -> str:
             f"fractions of the fresh plant's noise-free optimum ({po.grid_step_deg:g} deg grid, "
             f"refined) {np.round(po.phases_deg, 1).tolist()} deg, {po.speed_cm_min:.4f} cm/min."
         )
-    lines.append(f"- Wall time: {results.seconds:.0f} s.")
+    env = results.environment
+    lines.append(
+        f"- Wall time: {results.seconds:.0f} s with {results.jobs} worker(s); numpy "
+        f"{env.get('numpy')}, scipy {env.get('scipy')}, ipmcfab {env.get('ipmcfab')}, "
+        f"{env.get('platform')}, {env.get('cpu_count')} CPUs."
+    )
+    lines.append(
+        "- Intervals: 95 % paired bootstrap over runs (2000 resamples, fixed seed); censored "
+        "runs bound a median from below only. A criterion holds when its whole interval is on "
+        "the claim's side, does not hold when none of it is, and is undecided otherwise."
+    )
     if results.interrupted:
         lines.append("- **Interrupted**: only the runs that finished are included.")
+    found = verdicts(results)
     lines += ["", summary_table(summarize(results)), "", "## Verdicts", ""]
-    for v in verdicts(results):
-        lines.append(
-            f"- **{v.name}** ({'holds' if v.holds else 'does not hold'}): "
-            f"{v.statement}. {v.detail}."
-        )
+    for v in found:
+        lines.append(f"- **{v.name}** ({v.outcome}): {v.statement}.")
+    budgets = {r.method: r.budget for r in results.runs}
+    lines += ["", verdict_table(found, budgets)]
     return "\n".join(lines) + "\n"
 
 

@@ -10,6 +10,15 @@ import pytest
 from ipmcfab.dynamics import load_robot
 from ipmcfab.errors import OptimizerError
 from ipmcfab.learning.experiment_report import results_to_markdown, write_results
+from ipmcfab.learning.experiment_stats import (
+    DOES_NOT_HOLD,
+    HOLDS,
+    UNDECIDED,
+    bootstrap_fraction,
+    compare_areas,
+    compare_medians,
+    judge,
+)
 from ipmcfab.learning.experiments import (
     BO_BEST,
     BO_KNOWN,
@@ -51,19 +60,74 @@ def test_median_iqr_and_censoring_at_budget_plus_one() -> None:
     assert pg.iqr_95 == pytest.approx(tuple(np.percentile([10, 20, 101, 101], [25, 75])))
     assert rows[BO_BEST].median_95 == 7.0
     assert rows[BO_KNOWN].median_95 == 4.0
-    by_name = {(v.name, v.statement[:20]): v for v in verdicts(_results(runs))}
-    h1 = [v for k, v in by_name.items() if k[0] == "H1"]
-    assert all(v.holds for v in h1)  # 7 and 4 are at most half of 60.5
-    h2a = next(v for k, v in by_name.items() if k[0] == "H2a")
-    assert h2a.holds  # 4 < 7
+    assert pg.reached_95_ci is not None and pg.reached_95_ci.point == 0.5
     assert "95 % of best possible" in results_to_markdown(_results(runs))
 
 
-def test_verdicts_can_fail() -> None:
-    runs = [_run(PG, 10, 100, s) for s in range(3)] + [_run(BO_BEST, 8, 30, s) for s in range(3)]
-    runs += [_run(BO_KNOWN, 9, 30, s) for s in range(3)]
-    outcome = {v.name: v.holds for v in verdicts(_results(runs))}
-    assert outcome == {"H1": False, "H2a": False}
+def _many(method: str, hits: list[int | None], budget: int) -> list[ExperimentRun]:
+    return [_run(method, h, budget, s) for s, h in enumerate(hits)]
+
+
+def test_bootstrap_fraction_matches_the_binomial_interval() -> None:
+    """Oracle: the normal approximation of a binomial proportion, p +- 1.96 sqrt(p q / n)."""
+    reached = np.array([True] * 15 + [False] * 15)
+    ci = bootstrap_fraction(reached)
+    half = 1.96 * np.sqrt(0.25 / 30)
+    assert ci.point == 0.5
+    assert ci.low == pytest.approx(0.5 - half, abs=0.04)
+    assert ci.high == pytest.approx(0.5 + half, abs=0.04)
+
+
+def test_clearly_separated_methods_hold_and_reversed_do_not() -> None:
+    """Constructed runs whose truth is known: BO reaches the level at 4-8, PG at 60-90 (of
+    200), the known target at 3-5 and best observed at 10-14, 30 runs each."""
+    rng = np.random.default_rng(0)
+    runs = _many(PG, list(rng.integers(60, 91, 30)), 200)
+    runs += _many(BO_BEST, list(rng.integers(10, 15, 30)), 50)
+    runs += _many(BO_KNOWN, list(rng.integers(3, 6, 30)), 50)
+    found = {v.statement: v for v in verdicts(_results(runs))}
+    assert [v.outcome for v in found.values()] == [HOLDS, HOLDS, HOLDS]
+    # Reversed: the "known" target now the slower one.
+    runs = _many(PG, list(rng.integers(60, 91, 30)), 200)
+    runs += _many(BO_BEST, list(rng.integers(3, 6, 30)), 50)
+    runs += _many(BO_KNOWN, list(rng.integers(10, 15, 30)), 50)
+    h2a = next(v for v in verdicts(_results(runs)) if v.name == "H2a")
+    assert h2a.outcome == DOES_NOT_HOLD
+    assert all(c.outcome == DOES_NOT_HOLD for comp in h2a.comparisons for c in comp.criteria)
+
+
+def test_a_verdict_whose_interval_straddles_the_line_is_undecided() -> None:
+    """Same distribution on both sides (B's runs are A's, shuffled): neither claim is true,
+    and the runs cannot show it is false."""
+    rng = np.random.default_rng(1)
+    hits = [int(h) for h in rng.integers(5, 30, 30)]
+    a = np.array([np.where(np.arange(40) + 1 >= h, 1.0, 0.5) for h in hits])
+    b = a[rng.permutation(30)]
+    crit = compare_medians(a, b, 0.95)
+    assert crit.difference.low < 0 < crit.difference.high
+    assert crit.outcome == UNDECIDED
+    assert compare_areas(a, b).outcome == UNDECIDED
+
+
+def test_censoring_decides_only_what_it_can() -> None:
+    never = np.full((30, 40), 0.5)
+    early = np.where(np.arange(40) + 1 >= 10, 1.0, 0.5)[None, :].repeat(30, 0)
+    # A never reaches, B always at 10 with the same budget: A is certainly not faster.
+    assert compare_medians(never, early, 0.95).outcome == DOES_NOT_HOLD
+    # Neither reaches: nothing is known about which would have been faster.
+    assert compare_medians(never, never, 0.95).outcome == UNDECIDED
+    # A reaches at 10 and B never: A is faster.
+    assert compare_medians(early, never, 0.95).outcome == HOLDS
+
+
+def test_a_censored_median_supports_no_claim() -> None:
+    # BO never reaches 95 % in 30: budget + 1 = 31 is below half of PG's 101, yet H1 must not
+    # hold; BO known reaches at 5 against PG's >100: that holds.
+    runs = _many(PG, [None] * 30, 100) + _many(BO_BEST, [None] * 30, 30)
+    runs += _many(BO_KNOWN, [5] * 30, 30)
+    h1 = [v for v in verdicts(_results(runs)) if v.name == "H1"]
+    assert h1[0].outcome != HOLDS
+    assert h1[1].outcome == HOLDS
 
 
 def test_bad_design() -> None:
@@ -89,7 +153,7 @@ TINY = HypothesisDesign(
 
 @pytest.mark.slow
 def test_tiny_design_end_to_end(tmp_path: object) -> None:
-    results = run_hypotheses(load_robot("LBBL"), TINY)
+    results = run_hypotheses(load_robot("LBBL"), TINY, jobs=1)
     assert len(results.runs) == TINY.n_runs() == 3 * 2 * 2
     for run in results.runs:
         assert len(run.result.score) == run.budget
@@ -101,9 +165,54 @@ def test_tiny_design_end_to_end(tmp_path: object) -> None:
     data = json.loads((out / "hypotheses.json").read_text())
     assert {r["method"] for r in data["summary"]} == {PG, BO_BEST, BO_KNOWN}
     assert (out / "fig6_convergence.png").stat().st_size > 10_000
+    env = data["environment"]
+    assert env["numpy"] == np.__version__ and env["cpu_count"] >= 1
+    assert {"scipy", "ipmcfab", "platform"} <= set(env)
 
 
-def test_interrupt_returns_the_finished_runs() -> None:
+SMALL_WITH_PLANT = HypothesisDesign(
+    seeds=2,
+    plant_seeds=2,
+    snrs=(float("inf"),),
+    bo_evaluations=5,
+    pg_evaluations=16,
+    plant_evaluations=4,
+    grid_step_deg=60.0,
+    plant_grid_step_deg=120.0,
+)
+
+
+@pytest.mark.slow
+def test_any_number_of_workers_gives_the_same_results() -> None:
+    robot = load_robot("LBBL")
+    one = run_hypotheses(robot, SMALL_WITH_PLANT, jobs=1)
+    two = run_hypotheses(robot, SMALL_WITH_PLANT, jobs=2)
+    assert len(one.runs) == len(two.runs) == SMALL_WITH_PLANT.n_runs()
+    for a, b in zip(one.runs, two.runs, strict=True):
+        assert (a.part, a.method, a.noise, a.initial, a.seed) == (
+            b.part,
+            b.method,
+            b.noise,
+            b.initial,
+            b.seed,
+        )
+        np.testing.assert_array_equal(a.result.evaluated, b.result.evaluated)
+        np.testing.assert_array_equal(a.result.score, b.result.score)
+    assert one.plant_optimum is not None and two.plant_optimum is not None
+    assert one.plant_optimum.speed_cm_min == two.plant_optimum.speed_cm_min
+    # Verdicts on a small run: not exact numbers, but each outcome follows from its intervals,
+    # and with two seeds a known-target BO is never shown to be slower than PG.
+    for v in verdicts(two):
+        for comp in v.comparisons:
+            for c in comp.criteria:
+                assert c.outcome == judge(c.difference, c.strict)
+                assert c.difference.low <= c.difference.point <= c.difference.high
+    h1_known = [v for v in verdicts(two) if v.name == "H1"][1]
+    assert h1_known.outcome != DOES_NOT_HOLD
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_interrupt_returns_the_finished_runs(jobs: int) -> None:
     design = HypothesisDesign(
         seeds=1, bo_evaluations=3, pg_evaluations=4, grid_step_deg=90.0, plant=False
     )
@@ -112,16 +221,5 @@ def test_interrupt_returns_the_finished_runs() -> None:
         if done == 2:
             raise KeyboardInterrupt
 
-    results = run_hypotheses(load_robot("LBBL"), design, stop_after_two)
+    results = run_hypotheses(load_robot("LBBL"), design, stop_after_two, jobs=jobs)
     assert results.interrupted and len(results.runs) == 2
-
-
-def test_a_censored_median_supports_no_claim() -> None:
-    # BO never reaches 95 % in 30: budget + 1 = 31 is below half of PG's 101, yet H1 must fail.
-    runs = [_run(PG, None, 100, s) for s in range(3)] + [
-        _run(BO_BEST, None, 30, s) for s in range(3)
-    ]
-    runs += [_run(BO_KNOWN, 5, 30, s) for s in range(3)]
-    h1 = [v for v in verdicts(_results(runs)) if v.name == "H1"]
-    assert [v.holds for v in h1] == [False, True]
-    assert ">30 (0/3 reached)" in h1[0].detail
