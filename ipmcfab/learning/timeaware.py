@@ -18,9 +18,19 @@ marginal likelihood, or set.
 The trial index comes from :class:`~ipmcfab.learning.bayesopt.BayesianOptimizer`, which appends
 it as the last input column for a kernel with ``uses_trial_index`` and puts the next trial's
 index in that column for candidates.
+
+Tracking is not planning. The paper's open challenge (Discussion) is control that plans for
+degradation, e.g. projecting performance over time "based on general trends for similar IPMCs
+and real-time degradation data". :class:`WearPrior` is such a trend (the wear law of similar
+actuators) and :meth:`WearPrior.lifetime_fraction` what it projects: the mean health, relative
+to now, over the trials left if a setting were kept. A learner that scores each trial by
+``speed x lifetime_fraction(wear of its amplitude)`` values distance over the actuators'
+lifetime, so the drive amplitude trades speed now against wear later.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -28,7 +38,7 @@ from numpy.typing import NDArray
 from ipmcfab.errors import OptimizerError
 from ipmcfab.learning.kernels import Kernel, Product, SquaredExponential
 
-__all__ = ["ForgettingKernel", "time_aware_kernel", "EPSILON_BOUNDS"]
+__all__ = ["ForgettingKernel", "time_aware_kernel", "EPSILON_BOUNDS", "WearPrior"]
 
 FloatArray = NDArray[np.float64]
 
@@ -132,3 +142,46 @@ def time_aware_kernel(
         ForgettingKernel(0.03, learn=True) if epsilon is None else ForgettingKernel(epsilon, False)
     )
     return Product(gait_kernel, forgetting)
+
+
+@dataclass(frozen=True)
+class WearPrior:
+    """The wear law of similar actuators, as a lifetime planner knows it.
+
+    Health is the force factor ``(fa + (1 - fa) e^(-Q / Qa)) (fc + (1 - fc) e^(-Q / Qc))`` of a
+    body (alpha times C) after wear charge Q (C); a trial at amplitude A wears
+    ``w_ref (A / reference_v) ** (1 + voltage_exponent)``: charge grows with A (a linear RC) and
+    the wear per coulomb as ``A ** voltage_exponent``. ``w_ref`` is measured as the trials go
+    (the drive's current is logged).
+    """
+
+    alpha_scale_c: float
+    alpha_floor: float
+    capacitance_scale_c: float
+    capacitance_floor: float
+    voltage_exponent: float
+    reference_v: float = 3.0
+
+    def health(self, wear_c: FloatArray | float) -> FloatArray:
+        """Force factor (1 when fresh) after ``wear_c`` coulombs of wear charge."""
+        q = np.asarray(wear_c, dtype=float)
+        alpha = self.alpha_floor + (1 - self.alpha_floor) * np.exp(-q / self.alpha_scale_c)
+        cap = self.capacitance_floor + (1 - self.capacitance_floor) * np.exp(
+            -q / self.capacitance_scale_c
+        )
+        return np.asarray(alpha * cap, dtype=float)
+
+    def wear_per_trial(self, amplitude_v: float, wear_ref_c: float) -> float:
+        """Wear charge (C) of one trial at ``amplitude_v`` given ``wear_ref_c`` at the reference."""
+        return float(wear_ref_c * (amplitude_v / self.reference_v) ** (1 + self.voltage_exponent))
+
+    def lifetime_fraction(
+        self, wear_now_c: float, amplitude_v: float, wear_ref_c: float, remaining: int
+    ) -> float:
+        """Mean over the ``remaining`` trials (this one included) of health relative to now,
+        if every one ran at ``amplitude_v``: 1 without wear, smaller the more a trial wears."""
+        if remaining < 1:
+            raise OptimizerError(f"remaining trials must be >= 1, got {remaining}")
+        w = self.wear_per_trial(amplitude_v, wear_ref_c)
+        future = self.health(wear_now_c + w * np.arange(remaining))
+        return float(np.mean(future) / self.health(wear_now_c))

@@ -79,3 +79,32 @@ def test_time_aware_model_believes_recent_trials(epsilon: float | None) -> None:
     # ... but A now runs at 0.2, and the time-aware GP knows it.
     assert mean_aware[0] < mean_aware[1]
     assert mean_aware[0] == pytest.approx(0.2, abs=0.1)
+
+
+def test_wear_prior_lifetime_fraction() -> None:
+    """Oracle: the plant's own wear law, stepped by hand."""
+    from ipmcfab.dynamics.chain import model_for_robot
+    from ipmcfab.dynamics.plant import PlantOptions, RobotPlant
+    from ipmcfab.learning.timeaware import WearPrior
+
+    o = PlantOptions()
+    prior = WearPrior(
+        o.alpha_charge_scale_c,
+        o.alpha_floor_frac,
+        o.capacitance_charge_scale_c,
+        o.capacitance_floor_frac,
+        o.wear_voltage_exponent,
+    )
+    plant = RobotPlant(model_for_robot("LBBL"), o)
+    plant.charge_passed_c = np.full(4, 5.0)
+    alpha, cap = plant.degradation_factors()
+    assert prior.health(5.0) == pytest.approx(alpha[0] * cap[0])
+    # No wear per trial: health stays, the fraction is 1 whatever the horizon.
+    assert prior.lifetime_fraction(5.0, 3.0, 0.0, 30) == pytest.approx(1.0)
+    # One trial left: only this one counts.
+    assert prior.lifetime_fraction(5.0, 3.0, 0.4, 1) == pytest.approx(1.0)
+    by_hand = np.mean([prior.health(5.0 + 0.4 * j) for j in range(10)]) / prior.health(5.0)
+    assert prior.lifetime_fraction(5.0, 3.0, 0.4, 10) == pytest.approx(by_hand)
+    # Half the amplitude wears (1/2)^(1 + 1) as much per trial, so more of the future is left.
+    assert prior.wear_per_trial(1.5, 0.4) == pytest.approx(0.1)
+    assert prior.lifetime_fraction(5.0, 1.5, 0.4, 10) > prior.lifetime_fraction(5.0, 3.0, 0.4, 10)
