@@ -145,7 +145,7 @@ def hypotheses(
     typer.echo(
         f"wrote {out}/hypotheses.md, hypotheses.json, fig6_convergence.png"
         f"{', fig9_plant.png' if plant else ''} in {results.seconds:.0f} s on {results.jobs} "
-        f"worker(s){state}"
+        f"worker(s), {results.cpu_seconds:.0f} s of CPU{state}"
     )
     if results.interrupted:
         raise typer.Exit(130)  # the shell's status for Ctrl-C; the partial report is written

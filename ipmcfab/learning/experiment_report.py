@@ -86,7 +86,7 @@ def summary_table(rows: list[SummaryRow]) -> str:
 
 
 def _num(value: float) -> str:
-    return f"{value:+.3g}".replace("inf", "inf")
+    return f"{value:+.3g}"
 
 
 def _criterion_cells(c: Criterion, budgets: tuple[int, int]) -> tuple[str, str]:
@@ -165,6 +165,7 @@ def results_to_dict(results: HypothesisResults) -> dict[str, Any]:
         "interrupted": results.interrupted,
         "seconds": results.seconds,
         "jobs": results.jobs,
+        "cpu_seconds": results.cpu_seconds,
         "environment": results.environment,
         "design": {
             "seeds": d.seeds,
@@ -255,7 +256,8 @@ def results_to_markdown(results: HypothesisResults) -> str:
         )
     env = results.environment
     lines.append(
-        f"- Wall time: {results.seconds:.0f} s with {results.jobs} worker(s); numpy "
+        f"- Wall time: {results.seconds:.0f} s with {results.jobs} worker(s) "
+        f"({results.cpu_seconds:.0f} s of CPU in all); numpy "
         f"{env.get('numpy')}, scipy {env.get('scipy')}, ipmcfab {env.get('ipmcfab')}, "
         f"{env.get('platform')}, {env.get('cpu_count')} CPUs."
     )

@@ -207,6 +207,7 @@ class HypothesisResults:
     notes: tuple[str, ...] = field(default_factory=tuple)
     jobs: int = 1
     environment: dict[str, Any] = field(default_factory=dict)
+    cpu_seconds: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -370,6 +371,17 @@ def _init_worker() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+def _cpu_seconds() -> float:
+    """CPU time (user + system) of this process and of its finished children (the workers)."""
+    import resource
+
+    total = 0.0
+    for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN):
+        usage = resource.getrusage(who)
+        total += usage.ru_utime + usage.ru_stime
+    return total
+
+
 def default_jobs() -> int:
     """All the cores this process may use."""
     try:
@@ -456,6 +468,7 @@ def run_hypotheses(
         )
     design.check_grids(len(robot.actuators) - 1)
     start = time.perf_counter()
+    cpu_start = _cpu_seconds()
     objective = model_objective(robot)
     optimum = grid_optimum(objective, design.grid_step_deg)
     best = optimum.speed_cm_min
@@ -513,6 +526,7 @@ def run_hypotheses(
         notes=(),
         jobs=jobs,
         environment=environment(jobs),
+        cpu_seconds=_cpu_seconds() - cpu_start,
     )
 
 
