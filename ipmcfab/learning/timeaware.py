@@ -183,5 +183,5 @@ class WearPrior:
         if remaining < 1:
             raise OptimizerError(f"remaining trials must be >= 1, got {remaining}")
         w = self.wear_per_trial(amplitude_v, wear_ref_c)
-        future = self.health(wear_now_c + w * np.arange(remaining))
+        future = self.health(np.asarray(wear_now_c + w * np.arange(remaining), dtype=float))
         return float(np.mean(future) / self.health(wear_now_c))
