@@ -68,6 +68,8 @@ def test_experiment_hypotheses_writes_table_json_and_figures(tmp_path: Path) -> 
         "hypotheses",
         "--seeds",
         "1",
+        "--plant-seeds",
+        "2",
         "-o",
         str(out),
         "--bo-evals",
@@ -110,6 +112,8 @@ def test_experiment_bad_input(tmp_path: Path) -> None:
         (["--grid-step", "3"], "--grid-step 3 gives a grid of 1.73e+06 gaits"),
         (["--plant-grid-step", "5"], "--plant-grid-step 5 gives a grid"),
         (["--bo-evals", "100000"], "--bo-evals must be within 1-1000"),
+        (["--jobs", "0"], "--jobs must be at least 1"),
+        (["--plant-seeds", "0"], "--plant-seeds must be within 1-100"),
     ],
 )
 def test_experiment_work_is_capped_before_it_starts(
