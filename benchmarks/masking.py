@@ -16,10 +16,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
+from pathlib import Path
 
 import numpy as np
 import shapely
-import trimesh
 
 from ipmcfab.geometry import load_input
 from ipmcfab.process.masking import front_distance_um, plan_mask
@@ -30,69 +31,34 @@ from ipmcfab.specs.mask import load_mask_material
 from ipmcfab.specs.materials import load_material
 from ipmcfab.specs.printer import load_printer
 
-
-def deposit(paths) -> shapely.Geometry:
-    """Union of every segment buffered by half its width (round caps)."""
-    beads = [
-        shapely.LineString([a, b]).buffer(w / 2)
-        for p in paths
-        for a, b, w in zip(p.points[:-1], p.points[1:], p.widths, strict=True)
-    ]
-    return shapely.union_all(beads) if beads else shapely.Polygon()
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from tests.masking import oracle  # noqa: E402  (the tests' oracle, independent of the mask code)
 
 
-def gap_faces(part) -> np.ndarray:
-    """Faces of the gap strips: unplated faces joined smoothly (< 30 deg) into a strip that
-    borders two different plated regions smoothly (the block, top and pocket faces do not)."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
+def coverage(part, result, mode: str = "through-wall") -> dict[str, float]:
+    """Worst layer of each tool's coverage of its region and its deposit outside it.
 
-    mesh = part.mesh
-    labels = np.asarray(part.face_regions)
-    plated = np.array([r.plated for r in part.regions])[labels]
-    adj = mesh.face_adjacency
-    smooth = mesh.face_adjacency_angles < np.deg2rad(30)
-    both = smooth & ~plated[adj[:, 0]] & ~plated[adj[:, 1]]
-    n = len(mesh.faces)
-    graph = coo_matrix((np.ones(both.sum()), (adj[both, 0], adj[both, 1])), shape=(n, n))
-    _, comp = connected_components(graph, directed=False)
-    touch = smooth & (plated[adj[:, 0]] != plated[adj[:, 1]])
-    bare = np.where(plated[adj[touch, 0]], adj[touch, 1], adj[touch, 0])
-    other = np.where(plated[adj[touch, 0]], adj[touch, 0], adj[touch, 1])
-    keep = [c for c in np.unique(comp[bare]) if len(np.unique(labels[other[comp[bare] == c]])) == 2]
-    return np.flatnonzero(~plated & np.isin(comp, keep))
-
-
-def expected_strips(part, z_part: float, offset: np.ndarray, section) -> shapely.Geometry:
-    """Hull of each gap arc and its nearest partner arc across the wall, at z_part."""
-    gap = part.mesh.submesh([gap_faces(part)], append=True)
-    lines = trimesh.intersections.mesh_plane(gap, [0, 0, 1], [0, 0, z_part])
-    if len(lines) == 0:
-        return shapely.Polygon()
-    merged = shapely.line_merge(
-        shapely.union_all([shapely.LineString(s[:, :2] + offset[:2]) for s in lines])
-    )
-    arcs = [g for g in shapely.get_parts(merged) if g.length < 4.0]
-    # The arcs of one gap (its faces on both sides of the wall, in however many pieces the
-    # cut gave) lie within a wall's thickness of each other; each cluster's hull is a strip.
-    clusters = shapely.get_parts(shapely.union_all([a.buffer(0.6) for a in arcs]))
-    hulls = [
-        shapely.convex_hull(shapely.union_all([a for a in arcs if a.intersects(c)]))
-        for c in clusters
-    ]
-    return shapely.intersection(shapely.union_all(hulls), section)
-
-
-def coverage(part, result) -> dict[str, float]:
+    The expected mask region of a layer is the oracle's (tests/masking/oracle.py, built from
+    the mesh's gap faces): through-wall strips plus, for a gap with none across, a skin as deep
+    as the plan's; in skin mode, the widened skins. T0's region is the rest of the section.
+    """
+    plan = result.plan
     rows = []
     for layer in result.layers:
         z = layer.top_z_mm - 0.5 * layer.height_mm - result.offset_mm[2]
-        exp = expected_strips(part, z, result.offset_mm, layer.section)
+        if mode == "skin":
+            exp = oracle.skin_strips(
+                part, z, result.offset_mm, layer.section, plan.front_mm, plan.skin_depth_mm
+            )
+        else:
+            walls, lone = oracle.expected_strips(
+                part, z, result.offset_mm, layer.section, plan.bead_mm, plan.skin_depth_mm
+            )
+            exp = shapely.union(walls, lone)
         if exp.area < 1e-6:
             continue
         rest = shapely.difference(layer.section, exp)
-        t1 = deposit([p for r in layer.runs if r.tool == 1 for p in r.paths.paths])
-        t0 = deposit([p for r in layer.runs if r.tool == 0 for p in r.paths.paths])
+        t1, t0 = oracle.tool_deposit(layer, 1), oracle.tool_deposit(layer, 0)
         rows.append(
             (
                 shapely.intersection(t1, exp).area / exp.area,

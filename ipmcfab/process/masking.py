@@ -77,4 +77,4 @@ def plan_mask(
         f"(the whole part's deepest point) plus the {recipe.hydrolysis.dwell_min:g} min dwell "
         f"at {temp:g} C ({recipe.hydrolysis.model} model)"
     )
-    return MaskPlan(mode, skin, recipe_skin, front_mm, widening, gaps, mask, note)
+    return MaskPlan(mode, skin, recipe_skin, front_mm, widening, gaps, mask, note, bead_mm)

@@ -94,6 +94,7 @@ class MaskPlan:
     front_mm : hydrolysis front distance from every wetted face after the bath (mm).
     widening_mm : added to each gap's width (mm): 0 through-wall, 2 x front_mm for a skin.
     gaps : the printed gaps. mask : the material. hydrolysis_note : how front_mm was found.
+    bead_mm : the mask's bead width (mm); a through-wall strip's flange is two beads deep.
     """
 
     mode: MaskMode
@@ -104,6 +105,7 @@ class MaskPlan:
     gaps: tuple[MaskedGap, ...]
     mask: MaskMaterial
     hydrolysis_note: str
+    bead_mm: float = 0.25
 
     @property
     def strip_area_mm2(self) -> float:
@@ -160,11 +162,13 @@ def strip_in_layer(
     skin_depth_mm: float,
     skin_band: BaseGeometry | None = None,
     others: Sequence[tuple[np.ndarray, float]] = (),
+    bead_mm: float = 0.25,
 ) -> BaseGeometry:
     """The strip of one gap through ``section`` at ``point_xy`` (a point on the face, mm).
 
     others : the layer's other gaps, (point, strip width) each: where one of them is on the
     wall's other face, across from this one, the strip ends on that gap's own arc.
+    bead_mm : the mask's bead width (mm), which sets a through-wall flange's depth.
     """
     boundary = section.boundary
     on = nearest_points(boundary, Point(point_xy))[0]
@@ -181,21 +185,50 @@ def strip_in_layer(
         if float(np.hypot(*(np.asarray(xy) - across))) <= 0.5 * (strip_width_mm + width):
             far, far_half, partner = Point(xy), 0.5 * width, True
             break
-    arcs = shapely.union(_arc(boundary, on, half), _arc(boundary, far, far_half))
-    hull = shapely.convex_hull(arcs)
+    near_arc, far_arc = _arc(boundary, on, half), _arc(boundary, far, far_half)
     # A gap with no gap across from it (the gripper's interior gap over its coupling tab)
     # separates the regions of its own face; a strip through whatever lies behind it would
     # only replace that part with mask: it gets a skin.
     if mode == "skin" or not partner:
+        hull = shapely.convex_hull(shapely.union(near_arc, far_arc))
         band = skin_band if skin_band is not None else _skin_band(section, skin_depth_mm)
         region = shapely.intersection(hull, band)
         anchor = Point(x0 + normal * min(0.5 * skin_depth_mm, 1e-2))
     else:
-        region = shapely.intersection(hull, section)
+        wall_mm = float(np.hypot(*(across - x0)))
+        region = shapely.intersection(_through_wall(near_arc, far_arc, wall_mm, bead_mm), section)
         anchor = Point(0.5 * (x0 + across))
     pieces = [p for p in shapely.get_parts(region) if isinstance(p, Polygon) and p.area > 0]
     touching = [p for p in pieces if p.distance(anchor) < 1e-6]
     return shapely.union_all(touching) if touching else shapely.Polygon()
+
+
+def _through_wall(
+    near_arc: BaseGeometry, far_arc: BaseGeometry, wall_mm: float, bead_mm: float
+) -> BaseGeometry:
+    """A through-wall strip between a gap's arcs on the two faces of a wall ``wall_mm`` thick.
+
+    Gaps of about one width (within a bead): the hull of the two arcs, a quadrilateral
+    through the wall. Otherwise (the gripper's 3.1 mm exterior gap over its 1.0 mm interior
+    one), a hull would be a trapezoid whose acute corners (31 deg there) no round bead fills,
+    and the corner the mask leaves is the precursor's across the boundary. So the strip is a
+    T whose sides meet every face at a right angle: a stem, the narrow gap carried straight
+    through the wall, and a flange, the wide gap swept straight into the wall by two beads
+    (one loop of whole mask beads; a half-wall flange is filled by one gap-fill bead whose
+    round ends stood 4.8 % of the strip out of it, docs/masking.md), but never deeper than
+    the wall less one mask bead.
+    """
+    if abs(near_arc.length - far_arc.length) < bead_mm:
+        return shapely.convex_hull(shapely.union(near_arc, far_arc))
+    narrow, wide = sorted((near_arc, far_arc), key=lambda a: a.length)
+    opposite = [np.asarray(p.coords) for p in shapely.get_parts(narrow)]
+    # the narrow arc's footprint on the other face: the wide arc's points nearest its ends
+    ends = [shapely.Point(c[0]) for c in opposite] + [shapely.Point(c[-1]) for c in opposite]
+    foot = [nearest_points(wide, e)[0] for e in ends]
+    stem = shapely.convex_hull(shapely.union_all([narrow, *foot]))
+    depth = min(2.0 * bead_mm, wall_mm - bead_mm)
+    flange = wide.buffer(depth, cap_style="flat", quad_segs=16)
+    return shapely.union(stem, flange)
 
 
 def _skin_band(section: BaseGeometry, depth_mm: float) -> BaseGeometry:
@@ -229,6 +262,7 @@ def layer_strips(
                 plan.skin_depth_mm,
                 band,
                 [q for k, q in enumerate(points) if k != i],
+                plan.bead_mm,
             )
             for i, (xy, width) in enumerate(points)
         ]

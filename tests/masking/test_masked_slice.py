@@ -1,9 +1,9 @@
 """Two-tool slicing along the electrode gaps, checked against oracles built from the mesh.
 
 The expected strip of a layer comes from the part's own gap faces (the unplated strips between
-plated regions), sliced at the layer's mid-height with trimesh: the quadrilateral hull of each
-exterior gap and the interior gap facing it. The deposit is each tool's extrusion lines
-buffered by half their width; neither comes from the code under test.
+plated regions), sliced at the layer's mid-height with trimesh (tests/masking/oracle.py). The
+deposit is each tool's extrusion lines buffered by half their width; neither comes from the
+code under test.
 """
 
 from __future__ import annotations
@@ -13,7 +13,6 @@ import hashlib
 import numpy as np
 import pytest
 import shapely
-import trimesh
 
 from ipmcfab.geometry import load_input
 from ipmcfab.process.masking import plan_mask
@@ -23,6 +22,8 @@ from ipmcfab.specs.chemistry import load_chemistry_recipe
 from ipmcfab.specs.mask import load_mask_material
 from ipmcfab.specs.materials import load_material
 from ipmcfab.specs.printer import load_printer
+
+from .oracle import expected_strips, skin_strips, tool_deposit
 
 SMALL = ("height_mm=1", "pocket_height_mm=0.5")
 #: sha256 of the G-code of linear-actuator with SMALL, computed with the code of main at
@@ -40,71 +41,100 @@ def masked():
     return part, result, single
 
 
-def _deposit(paths) -> shapely.Geometry:
-    beads = []
-    for p in paths:
-        for a, b, w in zip(p.points[:-1], p.points[1:], p.widths, strict=True):
-            beads.append(shapely.LineString([a, b]).buffer(w / 2))
-    return shapely.union_all(beads) if beads else shapely.Polygon()
+def _bounds(part, result) -> list[tuple[float, float, float, float, float]]:
+    """Per layer with a through-wall strip: (strip area, T1 coverage, T1 outside, T0 coverage,
+    T0 outside), against the oracle's strips (tests/masking/oracle.py)."""
+    plan, rows = result.plan, []
+    for layer in result.layers:
+        z_part = layer.top_z_mm - 0.5 * layer.height_mm - result.offset_mm[2]
+        walls, lone = expected_strips(
+            part, z_part, result.offset_mm, layer.section, plan.bead_mm, plan.skin_depth_mm
+        )
+        if walls.area < 1e-6:
+            continue
+        expected = shapely.union(walls, lone)
+        rest = shapely.difference(layer.section, expected)
+        t1, t0 = tool_deposit(layer, 1), tool_deposit(layer, 0)
+        area = expected.area
+        rows.append(
+            (
+                area,
+                shapely.intersection(t1, expected).area / area,
+                shapely.difference(t1, expected).area / area,
+                shapely.intersection(t0, rest).area / rest.area,
+                shapely.difference(t0, rest).area / rest.area,
+            )
+        )
+    return rows
 
 
-def gap_faces(part) -> np.ndarray:
-    """Faces of the gap strips: unplated faces joined smoothly (< 30 deg) into a strip that
-    borders two different plated regions smoothly (the block, top and pocket faces do not)."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
-
-    mesh = part.mesh
-    labels = np.asarray(part.face_regions)
-    plated = np.array([r.plated for r in part.regions])[labels]
-    adj = mesh.face_adjacency
-    smooth = mesh.face_adjacency_angles < np.deg2rad(30)
-    both = smooth & ~plated[adj[:, 0]] & ~plated[adj[:, 1]]
-    n = len(mesh.faces)
-    graph = coo_matrix((np.ones(both.sum()), (adj[both, 0], adj[both, 1])), shape=(n, n))
-    _, comp = connected_components(graph, directed=False)
-    touch = smooth & (plated[adj[:, 0]] != plated[adj[:, 1]])
-    bare = np.where(plated[adj[touch, 0]], adj[touch, 1], adj[touch, 0])
-    other = np.where(plated[adj[touch, 0]], adj[touch, 0], adj[touch, 1])
-    keep = [c for c in np.unique(comp[bare]) if len(np.unique(labels[other[comp[bare] == c]])) == 2]
-    return np.flatnonzero(~plated & np.isin(comp, keep))
-
-
-def _expected_strips(part, z_part: float, offset: np.ndarray) -> shapely.Geometry:
-    """The gap quads of the layer at z_part (part frame), moved to the bed."""
-    gap = part.mesh.submesh([gap_faces(part)], append=True)
-    lines = trimesh.intersections.mesh_plane(gap, [0, 0, 1], [0, 0, z_part])
-    segments = [shapely.LineString(seg[:, :2] + offset[:2]) for seg in lines]
-    merged = shapely.line_merge(shapely.union_all(segments))
-    # Vertical gap walls give short arcs; the top and bottom faces are cut nowhere at mid-layer.
-    arcs = [g for g in shapely.get_parts(merged) if g.length < 4.0]
-    # The arcs of one gap (its faces on both sides of the wall, in however many pieces the
-    # cut gave) lie within a wall's thickness of each other; each cluster's hull is a strip.
-    clusters = shapely.get_parts(shapely.union_all([a.buffer(0.6) for a in arcs]))
-    hulls = [
-        shapely.convex_hull(shapely.union_all([a for a in arcs if a.intersects(c)]))
-        for c in clusters
-    ]
-    return shapely.union_all(hulls)
+def _assert_issue_bounds(rows) -> None:
+    for _, t1_in, t1_out, t0_in, t0_out in rows:
+        assert t1_in >= 0.98 and t1_out <= 0.02
+        assert t0_in >= 0.99 and t0_out <= 0.02
 
 
 def test_tools_cover_their_regions_layer_by_layer(masked):
     part, result, _ = masked
     assert result.plan.mode == "through-wall"
-    for layer in result.layers:
+    rows = _bounds(part, result)
+    assert len(rows) == len(result.layers)
+    assert all(area > 0.5 for area, *_ in rows)  # eight strips ~0.8 x 1 mm each
+    _assert_issue_bounds(rows)
+
+
+@pytest.fixture(scope="module")
+def gripper():
+    part = load_input("gripper")
+    plan = plan_mask(part, load_mask_material("fep-mask"), load_chemistry_recipe("carrico2019"))
+    return part, slice_masked(part, load_material("xr-resin"), plan, load_printer("ipmc-printer"))
+
+
+def test_gripper_strips_meet_the_bounds_with_square_corners(gripper):
+    # The exterior gap (3.1 mm, over the tab's width) faces a 1.0 mm interior gap: the hull
+    # of the two would be a trapezoid with 31 deg corners that no round bead fills (T1
+    # covered 0.974 of it); the strip is a T whose sides meet the faces square.
+    part, result = gripper
+    rows = _bounds(part, result)
+    above_tab = [layer for layer in result.layers if layer.top_z_mm - result.offset_mm[2] > 2.2]
+    assert len(rows) >= len(above_tab) > 30
+    assert all(area > 1.5 for area, *_ in rows)  # 3.1 x 0.5 flange + 1.0 x 0.3 stem
+    _assert_issue_bounds(rows)
+    assert result.left_out is None  # the trapezoid's corners were left out (2.37 mm^2)
+
+
+def test_a_lone_gap_over_the_tab_is_a_skin_that_isolates_its_face(gripper):
+    # Below the tab's top the interior gap has no gap across: behind it are the wall and the
+    # coupling tab, which must stay precursor. A skin keeps Pt off the gap's face to the
+    # recipe's depth (Pt penetration + margin), so interior-0 and interior-1 are apart; the
+    # tab's own faces are unplated faces the protocol abrades, as in an unmasked part.
+    part, result = gripper
+    plan = result.plan
+    low = [layer for layer in result.layers if layer.top_z_mm - result.offset_mm[2] < 2.0]
+    assert low
+    for layer in low:
         z_part = layer.top_z_mm - 0.5 * layer.height_mm - result.offset_mm[2]
-        expected = shapely.intersection(
-            _expected_strips(part, z_part, result.offset_mm), layer.section
+        walls, face = expected_strips(
+            part, z_part, result.offset_mm, layer.section, plan.bead_mm, plan.recipe_skin_mm
         )
-        rest = shapely.difference(layer.section, expected)
-        t1 = _deposit([p for r in layer.runs if r.tool == 1 for p in r.paths.paths])
-        t0 = _deposit([p for r in layer.runs if r.tool == 0 for p in r.paths.paths])
-        area = expected.area
-        assert area > 0.5  # eight strips ~0.8 x 1 mm each
-        assert shapely.intersection(t1, expected).area / area >= 0.98
-        assert shapely.difference(t1, expected).area / area <= 0.02
-        assert shapely.intersection(t0, rest).area / rest.area >= 0.99
-        assert shapely.difference(t0, rest).area / rest.area <= 0.02
+        assert walls.area == 0 and face.area > 0.09  # the 1.0 mm gap x 0.1 mm
+        t1, t0 = tool_deposit(layer, 1), tool_deposit(layer, 0)
+        assert shapely.intersection(t1, face).area / face.area >= 0.98
+        assert shapely.intersection(t0, face).area / face.area <= 0.02
+        core = layer.section.buffer(-(plan.skin_depth_mm + 0.05))
+        assert t1.area > 0.1
+        assert shapely.intersection(t1, core).area < 0.01 * t1.area
+        # along the face, T1 reaches past the gap by no more than its bead's round end
+        _, wide = expected_strips(
+            part,
+            z_part,
+            result.offset_mm,
+            layer.section,
+            plan.bead_mm,
+            plan.skin_depth_mm,
+        )
+        beyond = shapely.difference(t1, wide.buffer(plan.bead_mm / 2, cap_style="flat"))
+        assert beyond.area < 1e-3
 
 
 def test_one_change_per_layer_and_tool_order_alternates(masked):
@@ -179,24 +209,10 @@ def test_skin_mode_keeps_the_mask_in_the_skin():
     plan = plan_mask(part, load_mask_material("fep-mask"), recipe, "skin")
     result = slice_masked(part, load_material("xr-resin"), plan, load_printer("ipmc-printer"))
     for layer in result.layers[2:-2]:
-        t1 = _deposit([p for r in layer.runs if r.tool == 1 for p in r.paths.paths])
+        t1 = tool_deposit(layer, 1)
         core = layer.section.buffer(-(plan.skin_depth_mm + 0.02))
         assert t1.area > 0
         assert shapely.intersection(t1, core).area < 0.01 * t1.area
         # the strip is as wide as the plan says along the face: the deposit's extent on the
         # outer face near one gap, against the plan's 1 + 2 x front
         assert layer.strip.area > 8 * plan.skin_depth_mm * plan.gaps[0].gap_width_mm
-
-
-def test_a_gap_with_none_across_gets_a_skin_not_a_strip_through_the_tab():
-    # the gripper's interior gap runs down past its exterior gap, over the coupling tab
-    part = load_input("gripper")
-    plan = plan_mask(part, load_mask_material("fep-mask"), load_chemistry_recipe("carrico2019"))
-    result = slice_masked(part, load_material("xr-resin"), plan, load_printer("ipmc-printer"))
-    low = [layer for layer in result.layers if layer.top_z_mm - result.offset_mm[2] < 2.0]
-    assert low
-    for layer in low:
-        t1 = _deposit([p for r in layer.runs if r.tool == 1 for p in r.paths.paths])
-        core = layer.section.buffer(-(plan.skin_depth_mm + 0.05))
-        assert t1.area > 0.1
-        assert shapely.intersection(t1, core).area < 0.01 * t1.area
