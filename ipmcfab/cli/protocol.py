@@ -56,6 +56,17 @@ def protocol(
         "--recipe-set",
         help="Override a recipe field: hydrolysis.rate_um_per_min=1.1 (a measured rate).",
     ),
+    mask_material: str | None = typer.Option(
+        None,
+        "--mask-material",
+        help="The electrode gaps are printed in this mask material (e.g. fep-mask): the "
+        "protocol cuts none of them. See docs/masking.md.",
+    ),
+    mask_mode: str | None = typer.Option(
+        None,
+        "--mask-mode",
+        help="With --mask-material: 'through-wall' (an insulating strip, the default) or 'skin'.",
+    ),
 ) -> None:
     """Plan hydrolysis, plating and segmentation with times, amounts, checks and safety."""
     from ipmcfab.io import note_input
@@ -92,6 +103,8 @@ def protocol(
             gcode=gcode,
             drawing=svg is not None,
             progress=progress,
+            mask_material=mask_material,
+            mask_mode=mask_mode,
         )
     pictures = drawings(plan) if svg is not None else {}
     text = plan.to_markdown()

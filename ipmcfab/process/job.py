@@ -36,6 +36,8 @@ def protocol_job(
     gcode: str | None = None,
     drawing: bool = False,
     progress: ProgressCallback | None = None,
+    mask_material: str | None = None,
+    mask_mode: str | None = None,
 ) -> Protocol:
     """Load the input, material, recipe and printer by name and plan the protocol.
 
@@ -44,7 +46,8 @@ def protocol_job(
     overrides : ``key=value`` on the shape/robot spec; recipe_overrides on the recipe
     (``plating.salt_concentration_mol_per_l=0.003``). regions : face-groups JSON of a mesh.
     gcode : a G-code file of the part(s), for the filament length. drawing : the caller wants
-    :func:`drawings`; refuse early when the input has no linear actuator.
+    :func:`drawings`; refuse early when the input has no linear actuator. mask_material,
+    mask_mode : the gaps are printed in this mask (:func:`~ipmcfab.process.masking.plan_masks`).
     """
     groups = load_face_groups(regions) if regions else None
     item = load_input(source, overrides, groups)
@@ -52,7 +55,13 @@ def protocol_job(
         raise ProcessError(_NO_DRAWING, field="svg")
     mat = load_material(material)
     rec = load_chemistry_recipe(recipe, tuple(recipe_overrides))
-    diameter = load_printer(printer).filament_diameter_mm
+    prn = load_printer(printer)
+    diameter = prn.filament_diameter_mm
+    masks = None
+    if mask_material is not None or mask_mode is not None:  # the mask modules load only then
+        from ipmcfab.process.masking import plan_masks
+
+        masks = plan_masks(item, mask_material, rec, mask_mode, prn.nozzle_diameter_mm)
     gcode_mm3 = None
     if gcode is not None:
         path = Path(gcode)
@@ -69,6 +78,7 @@ def protocol_job(
         filament_diameter_mm=diameter,
         gcode_part_mm3=gcode_mm3,
         progress=progress,
+        masks=masks,
     )
 
 

@@ -21,10 +21,11 @@ from ipmcfab.slicer.mask import DEFAULT_MASK_MODE, MASK_MODES, MaskedGap, MaskMo
 from ipmcfab.specs.chemistry import ChemistryRecipe
 
 if TYPE_CHECKING:
+    from ipmcfab.geometry.assembly import Assembly
     from ipmcfab.geometry.part import Part
     from ipmcfab.specs.mask import MaskMaterial
 
-__all__ = ["plan_mask", "front_distance_um"]
+__all__ = ["plan_mask", "plan_masks", "front_distance_um"]
 
 
 def front_distance_um(depth_um: float, recipe: ChemistryRecipe, temperature_c: float) -> float:
@@ -78,3 +79,35 @@ def plan_mask(
         f"at {temp:g} C ({recipe.hydrolysis.model} model)"
     )
     return MaskPlan(mode, skin, recipe_skin, front_mm, widening, gaps, mask, note, bead_mm)
+
+
+def plan_masks(
+    item: Part | Assembly,
+    mask_material: str | None,
+    recipe: ChemistryRecipe,
+    mask_mode: str | None = None,
+    nozzle_diameter_mm: float = 0.4,
+) -> dict[str, MaskPlan] | None:
+    """The mask plan of every distinct part of ``item`` by name, or None without a mask.
+
+    mask_material : a mask's name or file (None: no mask). mask_mode : "through-wall" (the
+    default) or "skin". nozzle_diameter_mm : sets the mask's bead (its ``bead_width_ratio``).
+    Raises SliceError for a mode without a mask or a part with no gap, SpecError for a name
+    that is not a mask material.
+    """
+    from ipmcfab.process.protocol import parts_of
+    from ipmcfab.specs.mask import load_mask_material
+
+    if mask_material is None:
+        if mask_mode is not None:
+            raise SliceError(
+                "mask_mode is given without a mask material to print: name one (fep-mask)",
+                field="mask_mode",
+            )
+        return None
+    mode = DEFAULT_MASK_MODE if mask_mode is None else mask_mode
+    if mode not in MASK_MODES:
+        raise SliceError(f"mask_mode {mode!r}: choose {' or '.join(MASK_MODES)}", field="mask_mode")
+    mask = load_mask_material(mask_material)
+    bead = mask.masking.bead_width_ratio * nozzle_diameter_mm
+    return {part.name: plan_mask(part, mask, recipe, mode, bead) for part, _ in parts_of(item)}

@@ -67,3 +67,53 @@ def test_gcode_info_splits_a_foreign_two_tool_file_by_tool(tmp_path: Path) -> No
     assert tools[1]["max_nozzle_temp_c"] == 220 and tools[1]["reheat_wait_s"] is None
     text_out = runner.invoke(app, ["gcode-info", str(path)]).output
     assert "reheat waits <= -" in text_out and "nan" not in text_out
+
+
+def test_protocol_with_a_mask_cuts_no_printed_gap(tmp_path: Path) -> None:
+    out = tmp_path / "p.md"
+    args = ["protocol", "linear-actuator", *SMALL[:4], "-o", str(out)]
+    res = runner.invoke(app, [*args, "--mask-material", "fep-mask"])
+    assert res.exit_code == 0, res.output
+    text = out.read_text()
+    assert "No cut is needed (every gap is printed)" in text
+    assert "Keep the printed mask strips" in text
+    assert "printed in fep-mask, 1.00 mm strip" in text and "Scribe 8 cuts" not in text
+    doc = json.loads(
+        runner.invoke(app, [*args[:6], "--json", "--mask-material", "fep-mask"]).output
+    )
+    cuts = [c for part in doc["parts"] for c in part["segmentation"]["cuts"]]
+    assert len(cuts) == 8 and all(c["printed"] for c in cuts)
+    # skin mode: the strips are widened by twice the hydrolysis front
+    skin = runner.invoke(
+        app, [*args[:6], "--json", "--mask-material", "fep-mask", "--mask-mode", "skin"]
+    )
+    widths = {
+        round(c["strip_width_mm"], 2)
+        for part in json.loads(skin.output)["parts"]
+        for c in part["segmentation"]["cuts"]
+    }
+    assert len(widths) == 1 and widths.pop() > 2.0
+    plain = runner.invoke(app, [*args[:6], "--json"])
+    assert not any(
+        c.get("printed")
+        for p in json.loads(plain.output)["parts"]
+        for c in p["segmentation"]["cuts"]
+    )
+
+
+def test_protocol_refuses_bad_mask_input_in_one_line(tmp_path: Path) -> None:
+    stl = tmp_path / "box.stl"
+    trimesh.creation.box((5, 5, 1)).export(stl)
+    out = tmp_path / "p.md"
+    for args, flag in (
+        (["linear-actuator", "--mask-material", "nope"], "nope"),
+        (["linear-actuator", "--mask-material", "xr-resin"], "xr-resin"),
+        (["linear-actuator", "--mask-material", "fep-mask", "--mask-mode", "both"], "--mask-mode"),
+        (["linear-actuator", "--mask-mode", "skin"], "--mask-mode"),
+        ([str(stl), "--mask-material", "fep-mask"], "no electrode gap to mask"),
+    ):
+        res = runner.invoke(app, ["protocol", *args, "-o", str(out)])
+        assert res.exit_code == 2, (args, res.output)
+        assert len(res.output.strip().splitlines()) == 1, res.output
+        assert flag in res.output and "Traceback" not in res.output
+    assert not out.exists()
