@@ -74,14 +74,15 @@ def _mesh_element(parent: ElementTree.Element, mesh: trimesh.Trimesh) -> None:
 
 def threemf_bytes(
     objects: dict[str, trimesh.Trimesh],
-    items: Sequence[tuple[str, str, np.ndarray]],
+    items: Sequence[tuple[str, str | tuple[str, ...], np.ndarray]],
     materials: dict[str, tuple[str, str]] | None = None,
 ) -> bytes:
     """Encode meshes and their placements as a 3MF file.
 
-    objects : name -> mesh (mm), each stored once. items : (module name, object name, (4, 4)
-    transform) per placed module; each becomes an object of its own. materials : object name
-    -> (material name, display colour "#RRGGBB"), written as the core spec's
+    objects : name -> mesh (mm), each stored once. items : (module name, object name or names,
+    (4, 4) transform) per placed module; each becomes an object of its own, with one component
+    per object named (a part and its mask: one module of a two-material print). materials :
+    object name -> (material name, display colour "#RRGGBB"), written as the core spec's
     ``<basematerials>`` and each object's ``pid``/``pindex`` (a two-material print); None
     writes none. Returns the zip's bytes.
     """
@@ -107,20 +108,23 @@ def threemf_bytes(
         obj = ElementTree.SubElement(resources, f"{{{_NS}}}object", attrs)
         _mesh_element(obj, mesh)
     build = ElementTree.Element(f"{{{_NS}}}build")
-    for number, (item_name, object_name, matrix) in enumerate(items, start=len(objects) + first):
-        if object_name not in ids:
-            raise ValueError(f"item {item_name!r} names unknown object {object_name!r}")
+    for number, (item_name, object_names, matrix) in enumerate(items, start=len(objects) + first):
+        named = (object_names,) if isinstance(object_names, str) else object_names
+        for object_name in named:
+            if object_name not in ids:
+                raise ValueError(f"item {item_name!r} names unknown object {object_name!r}")
         module = ElementTree.SubElement(
             resources,
             f"{{{_NS}}}object",
             {"id": str(number), "name": item_name, "type": "model"},
         )
         components = ElementTree.SubElement(module, f"{{{_NS}}}components")
-        ElementTree.SubElement(
-            components,
-            f"{{{_NS}}}component",
-            {"objectid": ids[object_name], "transform": _transform_text(matrix)},
-        )
+        for object_name in named:
+            ElementTree.SubElement(
+                components,
+                f"{{{_NS}}}component",
+                {"objectid": ids[object_name], "transform": _transform_text(matrix)},
+            )
         ElementTree.SubElement(
             build, f"{{{_NS}}}item", {"objectid": str(number), "partnumber": item_name}
         )

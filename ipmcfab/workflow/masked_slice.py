@@ -7,8 +7,10 @@ with face groups); ``--set`` is routed as for :func:`~ipmcfab.slicer.jobs.slice_
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ipmcfab.errors import PrintabilityError
 from ipmcfab.process.masking import plan_mask
@@ -22,7 +24,20 @@ from ipmcfab.specs.mask import MaskMaterial, load_mask_material
 from ipmcfab.specs.materials import Material, load_material
 from ipmcfab.specs.printer import Printer, load_printer
 
-__all__ = ["MaskedSliceJob", "slice_masked_input", "masked_preview_png", "MASK_RECIPE"]
+if TYPE_CHECKING:
+    import trimesh
+
+    from ipmcfab.geometry.assembly import Assembly
+    from ipmcfab.workflow.results import PartBuild
+
+__all__ = [
+    "MaskedSliceJob",
+    "slice_masked_input",
+    "masked_preview_png",
+    "masked_assembly_3mf",
+    "masked_assembly_stage",
+    "MASK_RECIPE",
+]
 
 #: The chemistry recipe whose Pt penetration, gap width and hydrolysis the mask plan reads.
 MASK_RECIPE = "carrico2019"
@@ -81,3 +96,63 @@ def masked_preview_png(result: MaskedSliceResult, title: str) -> bytes:
     """The toolpath preview of a masked print, the mask's beads in their own colour."""
     flat = result.flat_layers()
     return preview_png([lp for lp, _ in flat], title, tools=[tools for _, tools in flat])
+
+
+def masked_assembly_3mf(
+    assembly: Assembly,
+    solids: Mapping[str, tuple[trimesh.Trimesh, trimesh.Trimesh]],
+    material: str,
+    mask: str,
+) -> bytes:
+    """The robot's 3MF in two materials: per module, its part in ``material`` and its mask.
+
+    solids : part name -> (part without its strips, mask strips), in the part's frame (mm),
+    as :func:`~ipmcfab.slicer.masksolid.material_solids` gives them. Each distinct part's two
+    solids are stored once, each tied to its material (``<basematerials>``); each module is an
+    item of two components at the module's placement. Objects and items are named as in the
+    single-material assembly (:func:`~ipmcfab.geometry.export.assembly_file`).
+    """
+    from ipmcfab.geometry.threemf import threemf_bytes
+    from ipmcfab.slicer.preview import MASK_COLOUR, ROLE_COLOURS
+
+    names = [part.name for part in assembly.parts.values()]
+    unique = len(set(names)) == len(names)
+    objects: dict[str, trimesh.Trimesh] = {}
+    materials: dict[str, tuple[str, str]] = {}
+    pair: dict[str, tuple[str, str]] = {}
+    for key, part in assembly.parts.items():
+        label = part.name if unique else key
+        body, strips = solids[part.name]
+        own, printed = f"{label} ({material}, T0)", f"{label} mask ({mask}, T1)"
+        objects |= {own: body, printed: strips}
+        materials |= {
+            own: (material, ROLE_COLOURS["external_perimeter"]),
+            printed: (mask, MASK_COLOUR),
+        }
+        pair[key] = (own, printed)
+    items = [
+        (f"{k}-{letter}-{part_label}", pair[key], matrix)
+        for k, (letter, key, matrix) in enumerate(assembly.modules)
+        for part_label in [assembly.parts[key].name if unique else key]
+    ]
+    return threemf_bytes(objects, items, materials)
+
+
+def masked_assembly_stage(
+    assembly: Assembly, parts: Sequence[PartBuild], material: str, mask: str, out: Path
+) -> dict[str, str]:
+    """Rewrite the robot's 3MF (``robot/<name>.3mf``) in two materials.
+
+    parts : the built parts; each one's ``materials_3mf`` (its part and its mask, written by
+    the masked slice stage) gives its two solids. Returns ``{"assembly": path}``.
+    """
+    from ipmcfab.geometry.threemf import read_threemf
+    from ipmcfab.workflow.parts import write_file
+    from ipmcfab.workflow.robot import ROBOT_FOLDER
+
+    solids = {}
+    for built in parts:
+        (_, body), (_, strips) = read_threemf(out / built.files["materials_3mf"])
+        solids[built.name] = (body, strips)
+    data = masked_assembly_3mf(assembly, solids, material, mask)
+    return {"assembly": write_file(out, f"{ROBOT_FOLDER}/{assembly.name}.3mf", data)}

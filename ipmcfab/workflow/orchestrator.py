@@ -299,6 +299,12 @@ def build(
             _part_build(part, roles, files, stock, tmp, progress)
             for (part, roles), files in zip(pieces, geometry, strict=True)
         ]
+        if stock.mask is not None and isinstance(loaded, Assembly):  # the 3MF in both materials
+            from ipmcfab.workflow.masked_slice import masked_assembly_stage
+
+            assembly_files = masked_assembly_stage(
+                loaded, parts, stock.material.name, stock.mask.name, tmp
+            )
         robot = None
         if isinstance(loaded, Assembly) and spec_path is not None:
             robot = _robot_build(

@@ -23,7 +23,7 @@ from ipmcfab.specs.mask import load_mask_material
 from ipmcfab.specs.materials import load_material
 from ipmcfab.specs.printer import load_printer
 
-from .oracle import expected_strips, skin_strips, tool_deposit
+from .oracle import expected_strips, tool_deposit
 
 SMALL = ("height_mm=1", "pocket_height_mm=0.5")
 #: sha256 of the G-code of linear-actuator with SMALL, computed with the code of main at
