@@ -95,11 +95,16 @@ def threemf_bytes(
     if materials:
         first = 2  # id 1 is the material group
         group = ElementTree.SubElement(resources, f"{{{_NS}}}basematerials", {"id": "1"})
+        bases: dict[tuple[str, str], int] = {}  # one base per material, however many objects
         for name, (material, colour) in materials.items():
-            index[name] = len(index)
-            ElementTree.SubElement(
-                group, f"{{{_NS}}}base", {"name": material, "displaycolor": f"{colour.upper()}FF"}
-            )
+            if (material, colour) not in bases:
+                bases[(material, colour)] = len(bases)
+                ElementTree.SubElement(
+                    group,
+                    f"{{{_NS}}}base",
+                    {"name": material, "displaycolor": f"{colour.upper()}FF"},
+                )
+            index[name] = bases[(material, colour)]
     for number, (name, mesh) in enumerate(objects.items(), start=first):
         ids[name] = str(number)
         attrs = {"id": str(number), "name": name, "type": "model"}

@@ -45,6 +45,7 @@ def test_each_module_is_its_part_in_two_materials(robot) -> None:
     bases = [b.get("name") for b in root.iterfind("m:resources/m:basematerials/m:base", NS)]
     objects = {o.get("id"): o for o in root.iterfind("m:resources/m:object", NS)}
     items = list(root.iterfind("m:build/m:item", NS))
+    assert sorted(bases) == ["fep-mask", "xr-resin"]  # one base per material
     assert len(items) == len(assembly.modules) == 4
     for item in items:
         parts = objects[item.get("objectid")].findall("m:components/m:component", NS)
