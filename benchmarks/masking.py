@@ -34,19 +34,28 @@ from ipmcfab.specs.printer import load_printer
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from tests.masking import oracle  # noqa: E402  (the tests' oracle, independent of the mask code)
 
+GROUPS = {
+    "strips": "through-wall, layers with a strip",
+    "lone": "through-wall, layers with only a lone gap's skin",
+    "skin": "skin mode",
+}
 
-def coverage(part, result, mode: str = "through-wall") -> dict[str, float]:
-    """Worst layer of each tool's coverage of its region and its deposit outside it.
+
+def coverage(part, result) -> dict[str, dict[str, float]]:
+    """Worst layer of each tool's coverage of its region and of its deposit outside it.
 
     The expected mask region of a layer is the oracle's (tests/masking/oracle.py, built from
-    the mesh's gap faces): through-wall strips plus, for a gap with none across, a skin as deep
-    as the plan's; in skin mode, the widened skins. T0's region is the rest of the section.
+    the mesh's gap faces). Through-wall plans give two groups of layers: ``strips`` (a strip
+    through the wall, with any lone gap's skin) and ``lone`` (only skins of gaps with none
+    across: the gripper's interior gap over its tab). A skin plan gives ``skin`` (the widened
+    skins). T0's region is the rest of the section.
     """
     plan = result.plan
-    rows = []
+    rows: dict[str, list[tuple[float, float, float, float]]] = {}
     for layer in result.layers:
         z = layer.top_z_mm - 0.5 * layer.height_mm - result.offset_mm[2]
-        if mode == "skin":
+        if plan.mode == "skin":
+            group = "skin"
             exp = oracle.skin_strips(
                 part, z, result.offset_mm, layer.section, plan.front_mm, plan.skin_depth_mm
             )
@@ -54,12 +63,13 @@ def coverage(part, result, mode: str = "through-wall") -> dict[str, float]:
             walls, lone = oracle.expected_strips(
                 part, z, result.offset_mm, layer.section, plan.bead_mm, plan.skin_depth_mm
             )
+            group = "strips" if walls.area > 1e-6 else "lone"
             exp = shapely.union(walls, lone)
         if exp.area < 1e-6:
             continue
         rest = shapely.difference(layer.section, exp)
         t1, t0 = oracle.tool_deposit(layer, 1), oracle.tool_deposit(layer, 0)
-        rows.append(
+        rows.setdefault(group, []).append(
             (
                 shapely.intersection(t1, exp).area / exp.area,
                 shapely.difference(t1, exp).area / exp.area,
@@ -67,14 +77,17 @@ def coverage(part, result, mode: str = "through-wall") -> dict[str, float]:
                 shapely.difference(t0, rest).area / rest.area,
             )
         )
-    a = np.array(rows)
-    return {
-        "layers_checked": len(rows),
-        "t1_coverage_min": float(a[:, 0].min()),
-        "t1_outside_max": float(a[:, 1].max()),
-        "t0_coverage_min": float(a[:, 2].min()),
-        "t0_outside_max": float(a[:, 3].max()),
-    }
+    out = {}
+    for group, values in rows.items():
+        a = np.array(values)
+        out[group] = {
+            "layers_checked": len(values),
+            "t1_coverage_min": float(a[:, 0].min()),
+            "t1_outside_max": float(a[:, 1].max()),
+            "t0_coverage_min": float(a[:, 2].min()),
+            "t0_outside_max": float(a[:, 3].max()),
+        }
+    return out
 
 
 def main() -> None:
@@ -96,6 +109,7 @@ def main() -> None:
         skin = plan_mask(part, mask, recipe, "skin", bead)
         single = analyze_gcode(slice_part(part, material, printer).gcode)
         result = slice_masked(part, material, plan, printer)
+        skin_result = slice_masked(part, material, skin, printer)
         info = analyze_gcode(result.gcode)
         assert info.tools is not None
         wait = sum(t.reheat_wait_s for t in info.tools)
@@ -113,7 +127,11 @@ def main() -> None:
             "front_mm": plan.front_mm,
             "through_wall_strip_mm": sorted({round(g.strip_width_mm, 3) for g in plan.gaps}),
             "skin_strip_mm": sorted({round(g.strip_width_mm, 3) for g in skin.gaps}),
-            **coverage(part, result),
+            "coverage": {**coverage(part, result), **coverage(part, skin_result)},
+            "left_out_mm2": {
+                mode: 0.0 if r.left_out is None else r.left_out.area_mm2
+                for mode, r in (("through-wall", result), ("skin", skin_result))
+            },
         }
         out[name] = fig
         print(f"\n{name}: {plan.hydrolysis_note}")
@@ -133,11 +151,15 @@ def main() -> None:
             f"  strips through-wall {fig['through_wall_strip_mm']} mm, skin would be "
             f"{fig['skin_strip_mm']} mm (front {fig['front_mm']:.3f} mm)"
         )
+        for group, c in fig["coverage"].items():
+            print(
+                f"  {GROUPS[group]} ({c['layers_checked']} layers): T1 covers >= "
+                f"{c['t1_coverage_min']:.4f}, outside <= {c['t1_outside_max']:.4f}; T0 covers >= "
+                f"{c['t0_coverage_min']:.4f} of the rest, outside <= {c['t0_outside_max']:.4f}"
+            )
         print(
-            f"  per layer ({fig['layers_checked']} with a gap): T1 covers >= "
-            f"{fig['t1_coverage_min']:.4f} of the strips, outside <= {fig['t1_outside_max']:.4f}; "
-            f"T0 covers >= {fig['t0_coverage_min']:.4f} of the rest, outside <= "
-            f"{fig['t0_outside_max']:.4f}"
+            "  left out (narrower than the minimum bead): "
+            + ", ".join(f"{m} {v:.2f} mm^2" for m, v in fig["left_out_mm2"].items())
         )
     if args.json:
         with open(args.json, "w", encoding="utf-8") as fh:
