@@ -23,10 +23,11 @@ Two modes (``MaskPlan.mode``):
   advance); a part whose deepest point is elsewhere (end blocks) sets a longer bath, so D, and
   the strip, are larger.
 
-The strip of one cut in one layer is the convex hull of the section's boundary within half a
-strip width of the cut (an arc of the face) and of the same arc on the wall's other face, cut to
-the section (through-wall) or to the skin band within ``s`` of the faces (skin); only the piece
-touching the cut is kept.
+The strip of one cut in one layer is built from the section's boundary within half a strip
+width of the cut (an arc of the face) and the matching arc on the wall's other face. Through
+the wall it is their convex hull when the two gaps are about as wide, else a T square to both
+faces (:func:`_through_wall`); in a skin it is the hull cut to the band within ``s`` of the
+faces. Only the piece touching the cut is kept.
 """
 
 from __future__ import annotations
