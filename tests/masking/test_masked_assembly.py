@@ -69,3 +69,27 @@ def read_threemf_bytes(data: bytes):
         path = Path(folder) / "a.3mf"
         path.write_bytes(data)
         return read_threemf(path)
+
+
+def test_a_masked_robot_build_writes_its_3mf_in_two_materials(tmp_path) -> None:
+    from ipmcfab.workflow import build
+
+    out = tmp_path / "out"
+    build("crawler-lbbl", out, evaluations=2, mask_material="fep-mask")
+    with zipfile.ZipFile(out / "robot" / "crawler-lbbl.3mf") as archive:
+        root = ElementTree.fromstring(archive.read("3D/3dmodel.model"))
+    bases = sorted(b.get("name") for b in root.iterfind("m:resources/m:basematerials/m:base", NS))
+    assert bases == ["fep-mask", "xr-resin"]
+    placed = read_threemf(out / "robot" / "crawler-lbbl.3mf")
+    parts = {name: trimesh_volume(out / "parts" / name / f"{name}.stl") for name in PARTS}
+    order = ("gripper", "linear-actuator", "linear-actuator", "gripper")  # L B B L
+    assert [m.volume for _, m in placed] == pytest.approx([parts[n] for n in order], rel=1e-5)
+
+
+PARTS = ("gripper", "linear-actuator")
+
+
+def trimesh_volume(path) -> float:
+    import trimesh
+
+    return float(trimesh.load(path).volume)
