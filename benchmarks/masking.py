@@ -9,7 +9,8 @@ and T0 outside it (each tool's extrusion lines buffered by half their width; the
 is the hull of the mesh's own gap faces, sliced by trimesh at mid-layer). It also prints the
 mask plan's hydrolysis front and the strip a skin mask would need (``--mask-mode skin``).
 
-Run: ``.venv/bin/python benchmarks/masking.py [--json out.json]``.
+Run: ``.venv/bin/python benchmarks/masking.py [--json out.json] [--part gripper --set
+wall_mm=0.6]`` (``--set`` changes the parts' shape fields: held-out variants of the presets).
 """
 
 from __future__ import annotations
@@ -93,6 +94,10 @@ def coverage(part, result) -> dict[str, dict[str, float]]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", help="also write the figures to this file")
+    parser.add_argument(
+        "--part", action="append", help="only this preset (repeatable; default both)"
+    )
+    parser.add_argument("--set", action="append", default=[], help="shape field: key=value")
     args = parser.parse_args()
     material, printer = load_material("xr-resin"), load_printer("ipmc-printer")
     mask, recipe = load_mask_material("fep-mask"), load_chemistry_recipe("carrico2019")
@@ -102,8 +107,8 @@ def main() -> None:
         f"front after the bath for a 0.8 mm wall alone (depth 0.4 mm): {wall:.3f} mm; "
         f"skin rule t + 2 x dwell advance = {2 * wall:.3f} mm"
     )
-    for name in ("linear-actuator", "gripper"):
-        part = load_input(name)
+    for name in args.part or ("linear-actuator", "gripper"):
+        part = load_input(name, tuple(args.set))
         bead = mask.masking.bead_width_ratio * printer.nozzle_diameter_mm
         plan = plan_mask(part, mask, recipe, "through-wall", bead)
         skin = plan_mask(part, mask, recipe, "skin", bead)
