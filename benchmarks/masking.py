@@ -9,17 +9,19 @@ and T0 outside it (each tool's extrusion lines buffered by half their width; the
 is the hull of the mesh's own gap faces, sliced by trimesh at mid-layer). It also prints the
 mask plan's hydrolysis front and the strip a skin mask would need (``--mask-mode skin``).
 
-Run: ``.venv/bin/python benchmarks/masking.py [--json out.json]``.
+Run: ``.venv/bin/python benchmarks/masking.py [--json out.json] [--part gripper --set
+wall_mm=0.6]`` (``--set`` changes the parts' shape fields: held-out variants of the presets).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import sys
+from pathlib import Path
 
 import numpy as np
 import shapely
-import trimesh
 
 from ipmcfab.geometry import load_input
 from ipmcfab.process.masking import front_distance_um, plan_mask
@@ -30,70 +32,45 @@ from ipmcfab.specs.mask import load_mask_material
 from ipmcfab.specs.materials import load_material
 from ipmcfab.specs.printer import load_printer
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from tests.masking import oracle  # noqa: E402  (the tests' oracle, independent of the mask code)
 
-def deposit(paths) -> shapely.Geometry:
-    """Union of every segment buffered by half its width (round caps)."""
-    beads = [
-        shapely.LineString([a, b]).buffer(w / 2)
-        for p in paths
-        for a, b, w in zip(p.points[:-1], p.points[1:], p.widths, strict=True)
-    ]
-    return shapely.union_all(beads) if beads else shapely.Polygon()
-
-
-def gap_faces(part) -> np.ndarray:
-    """Faces of the gap strips: unplated faces joined smoothly (< 30 deg) into a strip that
-    borders two different plated regions smoothly (the block, top and pocket faces do not)."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
-
-    mesh = part.mesh
-    labels = np.asarray(part.face_regions)
-    plated = np.array([r.plated for r in part.regions])[labels]
-    adj = mesh.face_adjacency
-    smooth = mesh.face_adjacency_angles < np.deg2rad(30)
-    both = smooth & ~plated[adj[:, 0]] & ~plated[adj[:, 1]]
-    n = len(mesh.faces)
-    graph = coo_matrix((np.ones(both.sum()), (adj[both, 0], adj[both, 1])), shape=(n, n))
-    _, comp = connected_components(graph, directed=False)
-    touch = smooth & (plated[adj[:, 0]] != plated[adj[:, 1]])
-    bare = np.where(plated[adj[touch, 0]], adj[touch, 1], adj[touch, 0])
-    other = np.where(plated[adj[touch, 0]], adj[touch, 0], adj[touch, 1])
-    keep = [c for c in np.unique(comp[bare]) if len(np.unique(labels[other[comp[bare] == c]])) == 2]
-    return np.flatnonzero(~plated & np.isin(comp, keep))
+GROUPS = {
+    "strips": "through-wall, layers with a strip",
+    "lone": "through-wall, layers with only a lone gap's skin",
+    "skin": "skin mode",
+}
 
 
-def expected_strips(part, z_part: float, offset: np.ndarray, section) -> shapely.Geometry:
-    """Hull of each gap arc and its nearest partner arc across the wall, at z_part."""
-    gap = part.mesh.submesh([gap_faces(part)], append=True)
-    lines = trimesh.intersections.mesh_plane(gap, [0, 0, 1], [0, 0, z_part])
-    if len(lines) == 0:
-        return shapely.Polygon()
-    merged = shapely.line_merge(
-        shapely.union_all([shapely.LineString(s[:, :2] + offset[:2]) for s in lines])
-    )
-    arcs = [g for g in shapely.get_parts(merged) if g.length < 4.0]
-    # The arcs of one gap (its faces on both sides of the wall, in however many pieces the
-    # cut gave) lie within a wall's thickness of each other; each cluster's hull is a strip.
-    clusters = shapely.get_parts(shapely.union_all([a.buffer(0.6) for a in arcs]))
-    hulls = [
-        shapely.convex_hull(shapely.union_all([a for a in arcs if a.intersects(c)]))
-        for c in clusters
-    ]
-    return shapely.intersection(shapely.union_all(hulls), section)
+def coverage(part, result) -> dict[str, dict[str, float]]:
+    """Worst layer of each tool's coverage of its region and of its deposit outside it.
 
-
-def coverage(part, result) -> dict[str, float]:
-    rows = []
+    The expected mask region of a layer is the oracle's (tests/masking/oracle.py, built from
+    the mesh's gap faces). Through-wall plans give two groups of layers: ``strips`` (a strip
+    through the wall, with any lone gap's skin) and ``lone`` (only skins of gaps with none
+    across: the gripper's interior gap over its tab). A skin plan gives ``skin`` (the widened
+    skins). T0's region is the rest of the section.
+    """
+    plan = result.plan
+    rows: dict[str, list[tuple[float, float, float, float]]] = {}
     for layer in result.layers:
         z = layer.top_z_mm - 0.5 * layer.height_mm - result.offset_mm[2]
-        exp = expected_strips(part, z, result.offset_mm, layer.section)
+        if plan.mode == "skin":
+            group = "skin"
+            exp = oracle.skin_strips(
+                part, z, result.offset_mm, layer.section, plan.front_mm, plan.skin_depth_mm
+            )
+        else:
+            walls, lone = oracle.expected_strips(
+                part, z, result.offset_mm, layer.section, plan.bead_mm, plan.skin_depth_mm
+            )
+            group = "strips" if walls.area > 1e-6 else "lone"
+            exp = shapely.union(walls, lone)
         if exp.area < 1e-6:
             continue
         rest = shapely.difference(layer.section, exp)
-        t1 = deposit([p for r in layer.runs if r.tool == 1 for p in r.paths.paths])
-        t0 = deposit([p for r in layer.runs if r.tool == 0 for p in r.paths.paths])
-        rows.append(
+        t1, t0 = oracle.tool_deposit(layer, 1), oracle.tool_deposit(layer, 0)
+        rows.setdefault(group, []).append(
             (
                 shapely.intersection(t1, exp).area / exp.area,
                 shapely.difference(t1, exp).area / exp.area,
@@ -101,19 +78,26 @@ def coverage(part, result) -> dict[str, float]:
                 shapely.difference(t0, rest).area / rest.area,
             )
         )
-    a = np.array(rows)
-    return {
-        "layers_checked": len(rows),
-        "t1_coverage_min": float(a[:, 0].min()),
-        "t1_outside_max": float(a[:, 1].max()),
-        "t0_coverage_min": float(a[:, 2].min()),
-        "t0_outside_max": float(a[:, 3].max()),
-    }
+    out = {}
+    for group, values in rows.items():
+        a = np.array(values)
+        out[group] = {
+            "layers_checked": len(values),
+            "t1_coverage_min": float(a[:, 0].min()),
+            "t1_outside_max": float(a[:, 1].max()),
+            "t0_coverage_min": float(a[:, 2].min()),
+            "t0_outside_max": float(a[:, 3].max()),
+        }
+    return out
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", help="also write the figures to this file")
+    parser.add_argument(
+        "--part", action="append", help="only this preset (repeatable; default both)"
+    )
+    parser.add_argument("--set", action="append", default=[], help="shape field: key=value")
     args = parser.parse_args()
     material, printer = load_material("xr-resin"), load_printer("ipmc-printer")
     mask, recipe = load_mask_material("fep-mask"), load_chemistry_recipe("carrico2019")
@@ -123,13 +107,14 @@ def main() -> None:
         f"front after the bath for a 0.8 mm wall alone (depth 0.4 mm): {wall:.3f} mm; "
         f"skin rule t + 2 x dwell advance = {2 * wall:.3f} mm"
     )
-    for name in ("linear-actuator", "gripper"):
-        part = load_input(name)
+    for name in args.part or ("linear-actuator", "gripper"):
+        part = load_input(name, tuple(args.set))
         bead = mask.masking.bead_width_ratio * printer.nozzle_diameter_mm
         plan = plan_mask(part, mask, recipe, "through-wall", bead)
         skin = plan_mask(part, mask, recipe, "skin", bead)
         single = analyze_gcode(slice_part(part, material, printer).gcode)
         result = slice_masked(part, material, plan, printer)
+        skin_result = slice_masked(part, material, skin, printer)
         info = analyze_gcode(result.gcode)
         assert info.tools is not None
         wait = sum(t.reheat_wait_s for t in info.tools)
@@ -147,7 +132,11 @@ def main() -> None:
             "front_mm": plan.front_mm,
             "through_wall_strip_mm": sorted({round(g.strip_width_mm, 3) for g in plan.gaps}),
             "skin_strip_mm": sorted({round(g.strip_width_mm, 3) for g in skin.gaps}),
-            **coverage(part, result),
+            "coverage": {**coverage(part, result), **coverage(part, skin_result)},
+            "left_out_mm2": {
+                mode: 0.0 if r.left_out is None else r.left_out.area_mm2
+                for mode, r in (("through-wall", result), ("skin", skin_result))
+            },
         }
         out[name] = fig
         print(f"\n{name}: {plan.hydrolysis_note}")
@@ -167,11 +156,15 @@ def main() -> None:
             f"  strips through-wall {fig['through_wall_strip_mm']} mm, skin would be "
             f"{fig['skin_strip_mm']} mm (front {fig['front_mm']:.3f} mm)"
         )
+        for group, c in fig["coverage"].items():
+            print(
+                f"  {GROUPS[group]} ({c['layers_checked']} layers): T1 covers >= "
+                f"{c['t1_coverage_min']:.4f}, outside <= {c['t1_outside_max']:.4f}; T0 covers >= "
+                f"{c['t0_coverage_min']:.4f} of the rest, outside <= {c['t0_outside_max']:.4f}"
+            )
         print(
-            f"  per layer ({fig['layers_checked']} with a gap): T1 covers >= "
-            f"{fig['t1_coverage_min']:.4f} of the strips, outside <= {fig['t1_outside_max']:.4f}; "
-            f"T0 covers >= {fig['t0_coverage_min']:.4f} of the rest, outside <= "
-            f"{fig['t0_outside_max']:.4f}"
+            "  left out (narrower than the minimum bead): "
+            + ", ".join(f"{m} {v:.2f} mm^2" for m, v in fig["left_out_mm2"].items())
         )
     if args.json:
         with open(args.json, "w", encoding="utf-8") as fh:
