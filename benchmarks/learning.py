@@ -56,6 +56,7 @@ from ipmcfab.learning import (  # noqa: E402
     ShrinkingTarget,
 )
 from ipmcfab.learning.kernels import SquaredExponential  # noqa: E402
+from ipmcfab.learning.model_prior import ModelSource, model_prior  # noqa: E402
 from ipmcfab.learning.objective import GaitObjective, full_phases, grid_optimum  # noqa: E402
 from ipmcfab.learning.robots import model_objective  # noqa: E402
 from ipmcfab.learning.testfunctions import TEST_FUNCTIONS, best_after  # noqa: E402
@@ -271,10 +272,17 @@ def gait_table(robot: str, seeds: int, budget: int) -> None:
         )
 
 
-def plant_table(seeds: int, budget: int, degradation: bool) -> None:
+def _prior_optimum_score(prior: Callable[[FloatArray], FloatArray], score: Callable) -> float:
+    """The plant's speed at the prior mean's best gait over a dense Sobol sample."""
+    G = 360.0 * qmc.Sobol(3, scramble=True, seed=1).random(4096)
+    return float(score(G[int(np.argmax(prior(G)))][None])[0])
+
+
+def plant_table(seeds: int, budget: int, degradation: bool, robot_seed: int = 0) -> None:
     robot = load_robot("LBBL")
     options = PlantOptions(degradation=degradation)
-    fresh = RobotPlant(robot.model, options, seed=0)
+    fresh = RobotPlant(robot.model, options, seed=robot_seed)
+    defaults = PlantOptions()  # the stated bands the priors may know: the plant's defaults
 
     # The drive is the plant's default in every call: the paper's 3 V, 0.05 Hz, 60 s trials.
     def score(X: FloatArray) -> FloatArray:
@@ -287,38 +295,92 @@ def plant_table(seeds: int, budget: int, degradation: bool) -> None:
     right = model_objective(robot).true_speed
     wrong_model = robot.model.with_alpha(robot.model.alpha_n_per_c / 10.0)
     wrong = model_objective(dataclasses.replace(robot, model=wrong_model)).true_speed
-    print(
-        f"\n## Plant (LBBL, robot seed 0, stiction, scatter, noise, degradation "
-        f"{'on' if degradation else 'off'}): fresh grid optimum {optimum.speed_cm_min:.4f} "
-        f"cm/min at {np.round(optimum.phases_deg, 1).tolist()} deg "
-        f"({time.perf_counter() - start:.0f} s); model's optimum gait scores "
-        f"{float(score(grid_optimum(model_objective(robot)).phases_deg[None])[0]):.4f}; "
-        f"{seeds} optimiser seeds, budget {budget}\n"
+    # Diagnosis: where each model's best gait lands on the plant.
+    scattered = RobotPlant(robot.model, options, seed=robot_seed).current_model  # oracle only
+    oracle = model_objective(dataclasses.replace(robot, model=scattered))
+    nominal_stiction = RobotPlant(
+        robot.model, PlantOptions(degradation=False, scatter_frac=0.0), seed=robot_seed
     )
-    rows: dict[str, dict[str, Any]] = {
-        "uniform prior (default)": {},
-        "plain residual, alpha / 10 (paper Alg. 2)": {"prior_mean": wrong, "prior_scale": "fixed"},
-        "learned a m + b, alpha / 10 (default)": {"prior_mean": wrong},
-        "plain residual, right alpha": {"prior_mean": right, "prior_scale": "fixed"},
-        "learned a m + b, right alpha": {"prior_mean": right},
+    stiction_objective = GaitObjective(
+        lambda P: np.array([nominal_stiction.expected_speed(p) for p in P]), 3
+    )
+    at = {
+        "the model's best gait": grid_optimum(model_objective(robot)).phases_deg,
+        "the best gait of the model with the plant's own scatter (oracle), no stiction": (
+            grid_optimum(oracle).phases_deg
+        ),
+        "the best gait of the nominal model with stiction": grid_optimum(
+            stiction_objective, step_deg=30.0, refine=2
+        ).phases_deg,
     }
-    print("| prior | evals to 95 %: median | IQR | reached |")
-    print("|---|---:|---|---:|")
+    print(
+        f"\n## Plant (LBBL, robot seed {robot_seed}, stiction band "
+        f"{defaults.stiction_band_frac:g}, scatter {defaults.scatter_frac:g}, noise "
+        f"{defaults.speed_noise_cm_min:g} cm/min, degradation {'on' if degradation else 'off'}): "
+        f"fresh grid optimum {optimum.speed_cm_min:.4f} cm/min at "
+        f"{np.round(optimum.phases_deg, 1).tolist()} deg "
+        f"({time.perf_counter() - start:.0f} s); {seeds} optimiser seeds, budget {budget}\n"
+    )
+    for name, gait in at.items():
+        value = float(score(gait[None])[0])
+        print(
+            f"- {name}, {np.round(gait, 1).tolist()} deg, scores {value:.3f} cm/min on the "
+            f"plant ({value / optimum.speed_cm_min:.0%})"
+        )
+    stiction = {
+        "stiction": ModelSource(wrong_model, stiction_band_frac=defaults.stiction_band_frac),
+        "band-averaged": ModelSource(
+            wrong_model,
+            stiction_band_frac=defaults.stiction_band_frac,
+            scatter_frac=defaults.scatter_frac,
+        ),
+        "half band": ModelSource(wrong_model, stiction_band_frac=defaults.stiction_band_frac / 2),
+        "right alpha": ModelSource(robot.model, stiction_band_frac=defaults.stiction_band_frac),
+    }
+    priors: dict[str, Callable[[FloatArray], FloatArray]] = {}
+    for key, source in stiction.items():
+        t0, c0 = time.perf_counter(), time.process_time()
+        priors[key] = model_prior(source).mean
+        print(
+            f"- prior '{key}': built in {time.perf_counter() - t0:.1f} s wall, "
+            f"{time.process_time() - c0:.1f} s CPU ({source.n_gaits} simulated gaits); its "
+            f"best gait scores {_prior_optimum_score(priors[key], score):.3f} cm/min on the plant"
+        )
+    rows: dict[str, dict[str, Any]] = {
+        "uniform prior (default bo)": {},
+        "plain residual, viscous model, alpha / 10 (paper Alg. 2)": {
+            "prior_mean": wrong,
+            "prior_scale": "fixed",
+        },
+        "learned a m + b, viscous model, alpha / 10 (before)": {"prior_mean": wrong},
+        "learned a m + b, viscous model, right alpha": {"prior_mean": right},
+        "model with stiction, smoothed, alpha / 10 (default)": {"prior_mean": priors["stiction"]},
+        "  the same, right alpha": {"prior_mean": priors["right alpha"]},
+        "  averaged over the 10 % scatter band": {"prior_mean": priors["band-averaged"]},
+        "  with half the stiction band": {"prior_mean": priors["half band"]},
+    }
+    print("\n| prior | evals to 95 %: median | IQR | reached | s/ask (CPU) |")
+    print("|---|---:|---|---:|---:|")
     for name, kw in rows.items():
         reach: list[int | None] = []
+        cpu: list[float] = []
         for seed in range(seeds):
-            plant = RobotPlant(robot.model, options, seed=0)  # the same robot, fresh
+            plant = RobotPlant(robot.model, options, seed=robot_seed)  # the same robot, fresh
             opt = BayesianOptimizer([(0.0, 360.0)] * 3, [True] * 3, seed=seed, **kw)
             hit = None
             for i in range(budget):  # the runner's scoring, stopped once the level is reached
+                c0 = time.process_time()
                 x = opt.ask()
+                cpu.append(time.process_time() - c0)
                 opt.tell(x, plant.run(full_phases(x[None])[0]))
                 if float(score(opt.recommend()[None])[0]) >= level:
                     hit = i + 1
                     break
             reach.append(hit)
         med, iqr, n = _summary(reach, budget)
-        print(f"| {name} | {med} | {iqr} | {n}/{seeds} |", flush=True)
+        print(
+            f"| {name.strip()} | {med} | {iqr} | {n}/{seeds} | {np.median(cpu):.3f} |", flush=True
+        )
 
 
 def suite_table(seeds: int, budget: int) -> None:
@@ -377,6 +439,9 @@ def main() -> None:
     parser.add_argument("--evals", type=int, default=30, help="budget of the gait tables")
     parser.add_argument("--plant-evals", type=int, default=20)
     parser.add_argument("--degradation", action="store_true", help="the plant wears (part plant)")
+    parser.add_argument(
+        "--robot-seeds", default="0", help="comma-separated robots (scatter draws) of part plant"
+    )
     args = parser.parse_args()
     parts = {p.strip() for p in args.parts.split(",")}
     peers = ("botorch", "skopt", "bayes_opt")
@@ -386,7 +451,8 @@ def main() -> None:
     if "lblbl" in parts:
         gait_table("LBLBL", args.seeds, args.evals)
     if "plant" in parts:
-        plant_table(args.seeds, args.plant_evals, args.degradation)
+        for robot_seed in (int(r) for r in args.robot_seeds.split(",")):
+            plant_table(args.seeds, args.plant_evals, args.degradation, robot_seed)
     if "suite" in parts:
         suite_table(args.seeds, 30)
     if "timing" in parts:

@@ -2,7 +2,8 @@
 
 The objective is the robot's dynamics model (optionally with the paper's additive noise) or, with
 ``plant=True``, the simulated robot with stiction, noise and degradation. Methods: ``bo``
-(paper Alg. 1), ``bo-residual`` (Alg. 2, the GP models the error of the dynamics model),
+(paper Alg. 1), ``bo-residual`` (Alg. 2: the dynamics model as the GP's prior mean, learned
+as ``a m + b``; on the plant, the model with stiction, smoothed: ``model_prior.py``),
 ``pg`` (Kohl and Stone) and ``random``.
 """
 
@@ -17,6 +18,8 @@ from numpy.typing import NDArray
 from ipmcfab.dynamics import LoadedRobot, load_robot
 from ipmcfab.errors import OptimizerError
 from ipmcfab.learning.acquisition import BestObserved, ShrinkingTarget, TargetRule
+from ipmcfab.learning.gp import MeanFunction
+from ipmcfab.learning.model_prior import ModelSource
 from ipmcfab.learning.objective import GridOptimum, grid_optimum, noise_std
 from ipmcfab.learning.robots import model_objective, plant_objective
 from ipmcfab.learning.runner import (
@@ -170,6 +173,11 @@ def optimize_gait(
     elif kind == "best":
         target_value = BestObserved()
     initial = np.zeros(objective.n_free)
+    # On the plant, the model prior is the model with stiction, smoothed (model_prior.py); on
+    # the model itself, the model's own speed.
+    model: MeanFunction | ModelSource | None = None
+    if method == "bo-residual":
+        model = ModelSource(rob.model) if plant else objective.true_speed
     optimizer = make_optimizer(
         method,
         objective.bounds,
@@ -177,7 +185,7 @@ def optimize_gait(
         seed,
         initial=initial,
         target=target_value,
-        model=objective.true_speed if method == "bo-residual" else None,
+        model=model,
     )
     if plant:
         p = plant_objective(rob, robot_seed=seed)

@@ -21,6 +21,7 @@ from ipmcfab.learning.acquisition import TargetRule
 from ipmcfab.learning.bayesopt import BayesianOptimizer
 from ipmcfab.learning.gp import MeanFunction
 from ipmcfab.learning.kernels import Kernel
+from ipmcfab.learning.model_prior import ModelSource, model_prior
 from ipmcfab.learning.policy_gradient import PolicyGradient
 from ipmcfab.learning.random_search import RandomSearch
 from ipmcfab.learning.transfer import SimulationPrior, transfer_optimizer
@@ -96,7 +97,7 @@ def make_optimizer(
     *,
     initial: FloatArray | None = None,
     target: float | TargetRule | None = None,
-    model: MeanFunction | None = None,
+    model: MeanFunction | ModelSource | None = None,
     sim_prior: SimulationPrior | None = None,
     kernel: Kernel | None = None,
 ) -> AskTell:
@@ -111,7 +112,9 @@ def make_optimizer(
         seed: the optimiser's seed.
         initial: (d,) starting policy of ``pg`` (default all zeros).
         target: the PI target (a value or a rule); None = the optimiser's default.
-        model: the existing model ``f_e`` (inputs -> value) for ``bo-residual``.
+        model: the existing model for ``bo-residual``: a function ``f_e`` (inputs -> value),
+            or a :class:`~ipmcfab.learning.model_prior.ModelSource`, whose prior is the robot's
+            model with stiction, smoothed (:func:`~ipmcfab.learning.model_prior.model_prior`).
         sim_prior: the simulation GP for ``bo-transfer``.
         kernel: the GP kernel (e.g. time-aware); None = the default (for ``bo-transfer``,
             the kernel fitted in simulation).
@@ -131,7 +134,8 @@ def make_optimizer(
             raise OptimizerError(
                 "method bo-residual needs a model (the simulator) as its prior", field="method"
             )
-        return BayesianOptimizer(bounds, periodic, prior_mean=model, seed=seed, **chosen)
+        mean = model_prior(model).mean if isinstance(model, ModelSource) else model
+        return BayesianOptimizer(bounds, periodic, prior_mean=mean, seed=seed, **chosen)
     if method == "bo-transfer":
         if sim_prior is None:
             raise OptimizerError(

@@ -1,0 +1,132 @@
+"""A model prior that survives a wrong model: the robot's model with stiction, as a GP's mean.
+
+The dynamics model's own speed is a poor prior for the robot, and not only by a factor: on the
+simulated plant (``dynamics.RobotPlant``, robot seed 0) the model's best gait scores 51 % of the
+plant's best, and a model that knew the plant's actuator scatter exactly but not its stiction
+would still score 52 %; the model with stiction and nominal parameters scores 76 %
+(``benchmarks/learning.py``, part plant). What moves the best gait is the legs' stiction, which
+the viscous model lacks, and the best gaits sit beside stick-slip cliffs, so the model's speed
+must be used smoothed, not point by point.
+
+:func:`model_prior` therefore simulates the robot's model **with stiction** (the dynamics
+package's stiction law and its calibrated band, ``PlantOptions``' defaults; degradation,
+noise and scatter off) on a Sobol design of gaits, each optionally on its own draw of the
+actuator parameters from a stated log-normal band, and fits a GP to the results
+(:func:`~ipmcfab.learning.transfer.fit_simulation_prior`): its posterior mean is a smooth
+prior mean ``m(x)`` that the optimiser then uses as ``a m(x) + b`` with ``a`` and ``b``
+learned (so a model whose alpha is off by 10x, which scales every speed by 0.1 with stiction
+as with the viscous model, is as good a prior). The prior never sees the robot it is used on:
+only the nominal model, the stated bands and the drive.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.stats import qmc
+
+from ipmcfab.dynamics import DEFAULT_DRIVE, ChainModel, Drive, PlantOptions, RobotPlant
+from ipmcfab.dynamics.chain import PHYSICAL_FIELDS
+from ipmcfab.errors import OptimizerError
+from ipmcfab.learning.objective import full_phases
+from ipmcfab.learning.transfer import SimulationPrior, fit_simulation_prior
+
+__all__ = ["ModelSource", "model_prior", "prior_speeds", "N_PRIOR_GAITS", "PRIOR_SCATTER_FRAC"]
+
+FloatArray = NDArray[np.float64]
+
+#: Simulated gaits behind a model prior. assumption: 512 gaits cost about 3 s of CPU with
+#: stiction (60 s trials) and 6-7 s to fit, once per optimiser; measured in
+#: benchmarks/learning.py (part plant).
+N_PRIOR_GAITS = 512
+#: Log-normal spread of the actuator parameters the prior averages over, by default none: the
+#: nominal model with stiction, smoothed by the GP, measured better on the plant than the
+#: average over a 10 % band (benchmarks/learning.py, part plant). assumption.
+PRIOR_SCATTER_FRAC = 0.0
+
+
+@dataclass(frozen=True, eq=False)
+class ModelSource:
+    """What a model prior is built from: the nominal model, the drive and the stated bands.
+
+    Attributes:
+        model: the robot's nominal chain model (its alpha may be wrong by a factor).
+        drive: the drive of every trial (amplitude, frequency, length).
+        sign: +1 for speeds along the robot's front, -1 for the other way.
+        stiction_band_frac: the legs' stiction band (``PlantOptions``' field of that name);
+            default the dynamics package's calibrated value.
+        scatter_frac: log-normal spread of every actuator parameter each simulated gait draws
+            from (0: the nominal model).
+        n_gaits: simulated gaits.
+        seed: seeds the design and the parameter draws.
+    """
+
+    model: ChainModel
+    drive: Drive = DEFAULT_DRIVE
+    sign: float = 1.0
+    stiction_band_frac: float = PlantOptions().stiction_band_frac
+    scatter_frac: float = PRIOR_SCATTER_FRAC
+    n_gaits: int = N_PRIOR_GAITS
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.sign not in (1.0, -1.0):
+            raise OptimizerError(f"sign must be +1 or -1, got {self.sign}", field="sign")
+        if not 2 <= self.n_gaits <= 4096:
+            raise OptimizerError(
+                f"n_gaits must be within 2-4096, got {self.n_gaits}", field="n_gaits"
+            )
+        if not 0 <= self.scatter_frac <= 1:
+            raise OptimizerError(
+                f"scatter_frac must be within 0-1, got {self.scatter_frac}", field="scatter_frac"
+            )
+
+
+def _draw(model: ChainModel, sigma: float, rng: np.random.Generator) -> ChainModel:
+    """The model with every per-actuator parameter times an independent log-normal factor."""
+    if sigma == 0:
+        return model
+    changes = {
+        name: getattr(model, name) * np.exp(sigma * rng.standard_normal(getattr(model, name).shape))
+        for name in PHYSICAL_FIELDS
+    }
+    changes["grip_capacitance_f"] = changes["capacitance_f"][model.n_bodies :]
+    return model.replace(**changes)
+
+
+def prior_speeds(source: ModelSource, free_deg: FloatArray) -> FloatArray:
+    """Speeds (n,) (cm/min, signed by ``source.sign``) of free phases (n, d) on the model with
+    stiction, each gait on its own parameter draw when ``source.scatter_frac`` > 0."""
+    options = PlantOptions(
+        stiction_band_frac=source.stiction_band_frac,
+        degradation=False,
+        scatter_frac=0.0,
+        speed_noise_cm_min=0.0,
+    )
+    rng = np.random.default_rng([source.seed, 7])
+    nominal = RobotPlant(source.model, options)
+    speeds = []
+    for phases in full_phases(free_deg):
+        robot = nominal
+        if source.scatter_frac > 0:
+            robot = RobotPlant(_draw(source.model, source.scatter_frac, rng), options)
+        speeds.append(robot.expected_speed(phases, source.drive))
+    return source.sign * np.array(speeds)
+
+
+@functools.lru_cache(maxsize=8)
+def model_prior(source: ModelSource) -> SimulationPrior:
+    """The GP fitted to the model with stiction on a Sobol design (cached per source).
+
+    Use ``model_prior(source).mean`` as a :class:`~ipmcfab.learning.BayesianOptimizer`'s
+    ``prior_mean`` (the optimiser learns its scale and offset).
+    """
+    d = source.model.n_actuators - 1
+    if d < 1:
+        raise OptimizerError("a model prior needs at least one free phase", field="model")
+    design = 360.0 * qmc.Sobol(d, scramble=True, seed=source.seed).random(source.n_gaits)
+    speeds = prior_speeds(source, design)
+    return fit_simulation_prior(design, speeds, [(0.0, 360.0)] * d, [True] * d, seed=source.seed)
