@@ -56,7 +56,7 @@ from ipmcfab.learning import (  # noqa: E402
     ShrinkingTarget,
 )
 from ipmcfab.learning.kernels import SquaredExponential  # noqa: E402
-from ipmcfab.learning.model_prior import ModelSource, model_prior  # noqa: E402
+from ipmcfab.learning.model_prior import ModelSource, model_prior, prior_means  # noqa: E402
 from ipmcfab.learning.objective import GaitObjective, full_phases, grid_optimum  # noqa: E402
 from ipmcfab.learning.robots import model_objective  # noqa: E402
 from ipmcfab.learning.testfunctions import TEST_FUNCTIONS, best_after  # noqa: E402
@@ -278,11 +278,15 @@ def _prior_optimum_score(prior: Callable[[FloatArray], FloatArray], score: Calla
     return float(score(G[int(np.argmax(prior(G)))][None])[0])
 
 
-def plant_table(seeds: int, budget: int, degradation: bool, robot_seed: int = 0) -> None:
+def plant_table(
+    seeds: int, budget: int, degradation: bool, robot_seed: int = 0, band_factor: float = 1.0
+) -> None:
     robot = load_robot("LBBL")
-    options = PlantOptions(degradation=degradation)
-    fresh = RobotPlant(robot.model, options, seed=robot_seed)
     defaults = PlantOptions()  # the stated bands the priors may know: the plant's defaults
+    options = PlantOptions(
+        degradation=degradation, stiction_band_frac=defaults.stiction_band_frac * band_factor
+    )
+    fresh = RobotPlant(robot.model, options, seed=robot_seed)
 
     # The drive is the plant's default in every call: the paper's 3 V, 0.05 Hz, 60 s trials.
     def score(X: FloatArray) -> FloatArray:
@@ -299,7 +303,7 @@ def plant_table(seeds: int, budget: int, degradation: bool, robot_seed: int = 0)
     scattered = RobotPlant(robot.model, options, seed=robot_seed).current_model  # oracle only
     oracle = model_objective(dataclasses.replace(robot, model=scattered))
     nominal_stiction = RobotPlant(
-        robot.model, PlantOptions(degradation=False, scatter_frac=0.0), seed=robot_seed
+        robot.model, options.model_copy(update={"scatter_frac": 0.0}), seed=robot_seed
     )
     stiction_objective = GaitObjective(
         lambda P: np.array([nominal_stiction.expected_speed(p) for p in P]), 3
@@ -315,7 +319,7 @@ def plant_table(seeds: int, budget: int, degradation: bool, robot_seed: int = 0)
     }
     print(
         f"\n## Plant (LBBL, robot seed {robot_seed}, stiction band "
-        f"{defaults.stiction_band_frac:g}, scatter {defaults.scatter_frac:g}, noise "
+        f"{options.stiction_band_frac:g}, scatter {defaults.scatter_frac:g}, noise "
         f"{defaults.speed_noise_cm_min:g} cm/min, degradation {'on' if degradation else 'off'}): "
         f"fresh grid optimum {optimum.speed_cm_min:.4f} cm/min at "
         f"{np.round(optimum.phases_deg, 1).tolist()} deg "
@@ -346,6 +350,7 @@ def plant_table(seeds: int, budget: int, degradation: bool, robot_seed: int = 0)
             f"{time.process_time() - c0:.1f} s CPU ({source.n_gaits} simulated gaits); its "
             f"best gait scores {_prior_optimum_score(priors[key], score):.3f} cm/min on the plant"
         )
+    family = prior_means(dataclasses.replace(stiction["stiction"], band_factors=(1.0, 0.5, 1.5)))
     rows: dict[str, dict[str, Any]] = {
         "uniform prior (default bo)": {},
         "plain residual, viscous model, alpha / 10 (paper Alg. 2)": {
@@ -358,6 +363,7 @@ def plant_table(seeds: int, budget: int, degradation: bool, robot_seed: int = 0)
         "  the same, right alpha": {"prior_mean": priors["right alpha"]},
         "  averaged over the 10 % scatter band": {"prior_mean": priors["band-averaged"]},
         "  with half the stiction band": {"prior_mean": priors["half band"]},
+        "  family of bands x1, x0.5, x1.5 (MAP choice)": {"prior_mean": family},
     }
     print("\n| prior | evals to 95 %: median | IQR | reached | s/ask (CPU) |")
     print("|---|---:|---|---:|---:|")
@@ -440,6 +446,12 @@ def main() -> None:
     parser.add_argument("--plant-evals", type=int, default=20)
     parser.add_argument("--degradation", action="store_true", help="the plant wears (part plant)")
     parser.add_argument(
+        "--plant-band",
+        type=float,
+        default=1.0,
+        help="the plant's stiction band as a factor of its default (the priors keep the default)",
+    )
+    parser.add_argument(
         "--robot-seeds", default="0", help="comma-separated robots (scatter draws) of part plant"
     )
     args = parser.parse_args()
@@ -452,7 +464,7 @@ def main() -> None:
         gait_table("LBLBL", args.seeds, args.evals)
     if "plant" in parts:
         for robot_seed in (int(r) for r in args.robot_seeds.split(",")):
-            plant_table(args.seeds, args.plant_evals, args.degradation, robot_seed)
+            plant_table(args.seeds, args.plant_evals, args.degradation, robot_seed, args.plant_band)
     if "suite" in parts:
         suite_table(args.seeds, 30)
     if "timing" in parts:

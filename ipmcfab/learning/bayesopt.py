@@ -194,7 +194,9 @@ class BayesianOptimizer:
             ``acquisition`` says otherwise; for EI and log-EI it is the incumbent to improve
             on; UCB ignores it. ``None``: the best observed value (the default's incumbent).
         prior_mean: ``m(X (n, d)) -> (n,)`` in input units: a dynamics model (Alg. 2) or a GP
-            trained in simulation (transfer); see ``prior_scale``.
+            trained in simulation (transfer); see ``prior_scale``. A sequence of them is a
+            family of candidate models: every fit uses each in turn and keeps the GP with the
+            highest log posterior (MAP model selection); the first is the one to start from.
         seed: seeds the initial design, the hyperparameter starts and the acquisition search.
         acquisition: ``"logei"``, ``"ei"``, ``"pi"`` (paper Eq. 12) or ``"ucb"``; default
             ``"logei"``, or ``"pi"`` when a target is given.
@@ -221,7 +223,7 @@ class BayesianOptimizer:
         bounds: Sequence[Sequence[float]],
         periodic: Sequence[bool] | None = None,
         target: float | TargetRule | None = None,
-        prior_mean: MeanFunction | None = None,
+        prior_mean: MeanFunction | Sequence[MeanFunction] | None = None,
         seed: int = 0,
         *,
         acquisition: str | None = None,
@@ -292,7 +294,17 @@ class BayesianOptimizer:
         self._n_design_used = 0
         self._gp: GaussianProcess | None = None
         self._gp_n = -1
-        self._prior = None if prior_mean is None else _UnitPrior(prior_mean, self.space)
+        means = (
+            []
+            if prior_mean is None
+            else (list(prior_mean) if isinstance(prior_mean, Sequence) else [prior_mean])
+        )
+        if prior_mean is not None and not means:
+            raise OptimizerError("prior_mean: an empty family of models")
+        self._priors = [_UnitPrior(m, self.space) for m in means]
+        #: The candidate model the last fit chose (index into the family).
+        self.chosen_prior = 0
+        self._prior = self._priors[0] if self._priors else None
         self.full_kernel = self._compose_kernel()
 
     def _compose_kernel(self) -> Kernel:
@@ -381,18 +393,24 @@ class BayesianOptimizer:
         if self._gp is None or self._gp_n != self.n_observations:
             start = self.full_kernel if self._gp is None else self._gp.kernel_
             noise = self.noise_variance if self._gp is None else self._gp.noise_variance_
-            gp = GaussianProcess(
-                start,
-                mean=self._prior,
-                noise_variance=noise,
-                optimize=self.fit_kernel,
-                n_restarts=3 if self.n_observations < _MANY_OBSERVATIONS else 0,
-                seed=self.seed + self.n_observations,
-                noise_variance_prior=NOISE_PRIOR,
-                mean_scale_prior=MEAN_SCALE_PRIOR if self.prior_scale == "learned" else None,
-                mean_reference=None if self._prior is None else self._prior.reference,
-            )
-            self._gp = gp.fit(self._unit_inputs(self._X), self._y)
+            fits = []
+            candidates: list[_UnitPrior | None] = list(self._priors) or [None]
+            for prior in candidates:
+                gp = GaussianProcess(
+                    start,
+                    mean=prior,
+                    noise_variance=noise,
+                    optimize=self.fit_kernel,
+                    n_restarts=3 if self.n_observations < _MANY_OBSERVATIONS else 0,
+                    seed=self.seed + self.n_observations,
+                    noise_variance_prior=NOISE_PRIOR,
+                    mean_scale_prior=MEAN_SCALE_PRIOR if self.prior_scale == "learned" else None,
+                    mean_reference=None if prior is None else prior.reference,
+                )
+                fits.append(gp.fit(self._unit_inputs(self._X), self._y))
+            # Model selection: the first of the best (the family's first on a tie).
+            self.chosen_prior = int(np.argmax([gp.log_posterior_value_ for gp in fits]))
+            self._gp = fits[self.chosen_prior]
             self._gp_n = self.n_observations
         return self._gp
 

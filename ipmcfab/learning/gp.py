@@ -249,6 +249,9 @@ class GaussianProcess:
                     best_value, best_theta = float(result.fun), np.asarray(result.x)
 
         self.theta_ = best_theta
+        #: The maximised log posterior (log marginal likelihood plus the hyperpriors) of the
+        #: normalised data: what compares fits of the same data with different prior means.
+        self.log_posterior_value_ = -self._neg_log_posterior(best_theta, X, y_norm)[0]
         p = self.kernel.theta.size
         self.kernel_ = self.kernel.with_theta(best_theta[:p])
         # The prior mean as fitted, a m(x) + b in the units of y, the normalisation's offset

@@ -21,6 +21,7 @@ only the nominal model, the stated bands and the drive.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from dataclasses import dataclass
 
@@ -31,10 +32,19 @@ from scipy.stats import qmc
 from ipmcfab.dynamics import DEFAULT_DRIVE, ChainModel, Drive, PlantOptions, RobotPlant
 from ipmcfab.dynamics.chain import PHYSICAL_FIELDS
 from ipmcfab.errors import OptimizerError
+from ipmcfab.learning.gp import MeanFunction
 from ipmcfab.learning.objective import full_phases
 from ipmcfab.learning.transfer import SimulationPrior, fit_simulation_prior
 
-__all__ = ["ModelSource", "model_prior", "prior_speeds", "N_PRIOR_GAITS", "PRIOR_SCATTER_FRAC"]
+__all__ = [
+    "ModelSource",
+    "model_prior",
+    "prior_means",
+    "prior_speeds",
+    "N_PRIOR_GAITS",
+    "PRIOR_BAND_FACTORS",
+    "PRIOR_SCATTER_FRAC",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -42,6 +52,9 @@ FloatArray = NDArray[np.float64]
 #: stiction (60 s trials) and 6-7 s to fit, once per optimiser; measured in
 #: benchmarks/learning.py (part plant).
 N_PRIOR_GAITS = 512
+#: The stiction bands a model prior chooses among, as factors of the calibrated band.
+#: assumption: measured in benchmarks/learning.py (part plant).
+PRIOR_BAND_FACTORS: tuple[float, ...] = (1.0,)
 #: Log-normal spread of the actuator parameters the prior averages over, by default none: the
 #: nominal model with stiction, smoothed by the GP, measured better on the plant than the
 #: average over a 10 % band (benchmarks/learning.py, part plant). assumption.
@@ -62,6 +75,8 @@ class ModelSource:
             from (0: the nominal model).
         n_gaits: simulated gaits.
         seed: seeds the design and the parameter draws.
+        band_factors: the family of stiction bands, as factors of ``stiction_band_frac``,
+            whose priors the optimiser chooses among by their fit to the trials.
     """
 
     model: ChainModel
@@ -71,6 +86,7 @@ class ModelSource:
     scatter_frac: float = PRIOR_SCATTER_FRAC
     n_gaits: int = N_PRIOR_GAITS
     seed: int = 0
+    band_factors: tuple[float, ...] = PRIOR_BAND_FACTORS
 
     def __post_init__(self) -> None:
         if self.sign not in (1.0, -1.0):
@@ -78,6 +94,11 @@ class ModelSource:
         if not 2 <= self.n_gaits <= 4096:
             raise OptimizerError(
                 f"n_gaits must be within 2-4096, got {self.n_gaits}", field="n_gaits"
+            )
+        if not self.band_factors or not all(0 <= f <= 10 for f in self.band_factors):
+            raise OptimizerError(
+                f"band_factors must be one or more factors within 0-10, got {self.band_factors}",
+                field="band_factors",
             )
         if not 0 <= self.scatter_frac <= 1:
             raise OptimizerError(
@@ -130,3 +151,18 @@ def model_prior(source: ModelSource) -> SimulationPrior:
     design = 360.0 * qmc.Sobol(d, scramble=True, seed=source.seed).random(source.n_gaits)
     speeds = prior_speeds(source, design)
     return fit_simulation_prior(design, speeds, [(0.0, 360.0)] * d, [True] * d, seed=source.seed)
+
+
+def prior_means(source: ModelSource) -> list[MeanFunction]:
+    """The family of prior means, one per stiction band of ``source.band_factors`` (the
+    optimiser's ``prior_mean``: it keeps the one that fits the trials best)."""
+    return [
+        model_prior(
+            dataclasses.replace(
+                source,
+                stiction_band_frac=source.stiction_band_frac * factor,
+                band_factors=(1.0,),
+            )
+        ).mean
+        for factor in source.band_factors
+    ]

@@ -21,7 +21,7 @@ from ipmcfab.learning.acquisition import TargetRule
 from ipmcfab.learning.bayesopt import BayesianOptimizer
 from ipmcfab.learning.gp import MeanFunction
 from ipmcfab.learning.kernels import Kernel
-from ipmcfab.learning.model_prior import ModelSource, model_prior
+from ipmcfab.learning.model_prior import ModelSource, prior_means
 from ipmcfab.learning.policy_gradient import PolicyGradient
 from ipmcfab.learning.random_search import RandomSearch
 from ipmcfab.learning.transfer import SimulationPrior, transfer_optimizer
@@ -114,7 +114,7 @@ def make_optimizer(
         target: the PI target (a value or a rule); None = the optimiser's default.
         model: the existing model for ``bo-residual``: a function ``f_e`` (inputs -> value),
             or a :class:`~ipmcfab.learning.model_prior.ModelSource`, whose prior is the robot's
-            model with stiction, smoothed (:func:`~ipmcfab.learning.model_prior.model_prior`).
+            model with stiction, smoothed (:func:`~ipmcfab.learning.model_prior.prior_means`).
         sim_prior: the simulation GP for ``bo-transfer``.
         kernel: the GP kernel (e.g. time-aware); None = the default (for ``bo-transfer``,
             the kernel fitted in simulation).
@@ -134,7 +134,7 @@ def make_optimizer(
             raise OptimizerError(
                 "method bo-residual needs a model (the simulator) as its prior", field="method"
             )
-        mean = model_prior(model).mean if isinstance(model, ModelSource) else model
+        mean = prior_means(model) if isinstance(model, ModelSource) else model
         return BayesianOptimizer(bounds, periodic, prior_mean=mean, seed=seed, **chosen)
     if method == "bo-transfer":
         if sim_prior is None:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pytest
 
@@ -197,3 +199,25 @@ def test_a_learned_scale_recovers_a_model_that_is_off_by_a_factor() -> None:
     truth = 10 * model(far) + 2
     np.testing.assert_allclose(learned.predict(far)[0], truth, atol=0.3)
     assert np.max(np.abs(fixed.predict(far)[0] - truth)) > 2.0
+
+
+def test_a_family_of_prior_means_keeps_the_one_the_data_support() -> None:
+    """Two candidate models, peaked 100 deg apart; the plant is 3 x the second one plus 1."""
+
+    def peaked_at(centre: float) -> Callable[[np.ndarray], np.ndarray]:
+        return lambda X: np.exp(2 * np.cos(np.radians(X[:, 0] - centre)))
+
+    first, second = peaked_at(60.0), peaked_at(160.0)
+    opt = BayesianOptimizer([(0, 360)], [True], prior_mean=[first, second], seed=0)
+    # Before any trial the family's first model says where to start.
+    assert circular_distance_deg(opt.ask(), np.array([60.0]))[0] < 1.0
+    X = np.array([[60.0], [200.0], [300.0], [120.0]])
+    opt.tell_many(X, 3 * second(X) + 1)
+    opt.model()
+    assert opt.chosen_prior == 1
+    assert circular_distance_deg(opt.ask(), np.array([160.0]))[0] < 5.0
+    # The same data told the other way round select the other model.
+    other = BayesianOptimizer([(0, 360)], [True], prior_mean=[second, first], seed=0)
+    other.tell_many(X, 3 * second(X) + 1)
+    other.model()
+    assert other.chosen_prior == 0
