@@ -279,7 +279,12 @@ def _prior_optimum_score(prior: Callable[[FloatArray], FloatArray], score: Calla
 
 
 def plant_table(
-    seeds: int, budget: int, degradation: bool, robot_seed: int = 0, band_factor: float = 1.0
+    seeds: int,
+    budget: int,
+    degradation: bool,
+    robot_seed: int = 0,
+    band_factor: float = 1.0,
+    only: tuple[str, ...] = (),
 ) -> None:
     robot = load_robot("LBBL")
     defaults = PlantOptions()  # the stated bands the priors may know: the plant's defaults
@@ -368,6 +373,8 @@ def plant_table(
     print("\n| prior | evals to 95 %: median | IQR | reached | s/ask (CPU) |")
     print("|---|---:|---|---:|---:|")
     for name, kw in rows.items():
+        if only and not any(part in name for part in only):
+            continue
         reach: list[int | None] = []
         cpu: list[float] = []
         for seed in range(seeds):
@@ -452,6 +459,9 @@ def main() -> None:
         help="the plant's stiction band as a factor of its default (the priors keep the default)",
     )
     parser.add_argument(
+        "--plant-rows", default="", help="comma-separated parts of the plant rows' names to run"
+    )
+    parser.add_argument(
         "--robot-seeds", default="0", help="comma-separated robots (scatter draws) of part plant"
     )
     args = parser.parse_args()
@@ -464,7 +474,14 @@ def main() -> None:
         gait_table("LBLBL", args.seeds, args.evals)
     if "plant" in parts:
         for robot_seed in (int(r) for r in args.robot_seeds.split(",")):
-            plant_table(args.seeds, args.plant_evals, args.degradation, robot_seed, args.plant_band)
+            plant_table(
+                args.seeds,
+                args.plant_evals,
+                args.degradation,
+                robot_seed,
+                args.plant_band,
+                tuple(r for r in args.plant_rows.split(",") if r),
+            )
     if "suite" in parts:
         suite_table(args.seeds, 30)
     if "timing" in parts:
