@@ -273,9 +273,9 @@ def gait_table(robot: str, seeds: int, budget: int) -> None:
 
 
 def _prior_optimum_score(prior: Callable[[FloatArray], FloatArray], score: Callable) -> float:
-    """The plant's speed at the prior mean's best gait over a dense Sobol sample."""
-    G = 360.0 * qmc.Sobol(3, scramble=True, seed=1).random(4096)
-    return float(score(G[int(np.argmax(prior(G)))][None])[0])
+    """The plant's speed at the first trial with this prior (the prior mean's maximiser)."""
+    first = BayesianOptimizer([(0.0, 360.0)] * 3, [True] * 3, prior_mean=prior).ask()
+    return float(score(first[None])[0])
 
 
 def plant_table(
@@ -336,15 +336,12 @@ def plant_table(
             f"- {name}, {np.round(gait, 1).tolist()} deg, scores {value:.3f} cm/min on the "
             f"plant ({value / optimum.speed_cm_min:.0%})"
         )
+    band, spread = defaults.stiction_band_frac, defaults.scatter_frac
     stiction = {
-        "stiction": ModelSource(wrong_model, stiction_band_frac=defaults.stiction_band_frac),
-        "band-averaged": ModelSource(
-            wrong_model,
-            stiction_band_frac=defaults.stiction_band_frac,
-            scatter_frac=defaults.scatter_frac,
-        ),
-        "half band": ModelSource(wrong_model, stiction_band_frac=defaults.stiction_band_frac / 2),
-        "right alpha": ModelSource(robot.model, stiction_band_frac=defaults.stiction_band_frac),
+        "stiction": ModelSource(wrong_model, stiction_band_frac=band, scatter_frac=0.0),
+        "band-averaged": ModelSource(wrong_model, stiction_band_frac=band, scatter_frac=spread),
+        "half band": ModelSource(wrong_model, stiction_band_frac=band / 2, scatter_frac=0.0),
+        "right alpha": ModelSource(robot.model, stiction_band_frac=band, scatter_frac=spread),
     }
     priors: dict[str, Callable[[FloatArray], FloatArray]] = {}
     for key, source in stiction.items():
@@ -353,9 +350,11 @@ def plant_table(
         print(
             f"- prior '{key}': built in {time.perf_counter() - t0:.1f} s wall, "
             f"{time.process_time() - c0:.1f} s CPU ({source.n_gaits} simulated gaits); its "
-            f"best gait scores {_prior_optimum_score(priors[key], score):.3f} cm/min on the plant"
+            f"first trial scores {_prior_optimum_score(priors[key], score):.3f} cm/min on the plant"
         )
-    family = prior_means(dataclasses.replace(stiction["stiction"], band_factors=(1.0, 0.5, 1.5)))
+    family = prior_means(
+        dataclasses.replace(stiction["band-averaged"], band_factors=(1.0, 0.5, 1.5))
+    )
     rows: dict[str, dict[str, Any]] = {
         "uniform prior (default bo)": {},
         "plain residual, viscous model, alpha / 10 (paper Alg. 2)": {
@@ -364,11 +363,13 @@ def plant_table(
         },
         "learned a m + b, viscous model, alpha / 10 (before)": {"prior_mean": wrong},
         "learned a m + b, viscous model, right alpha": {"prior_mean": right},
-        "model with stiction, smoothed, alpha / 10 (default)": {"prior_mean": priors["stiction"]},
+        "model with stiction, nominal parameters, alpha / 10": {"prior_mean": priors["stiction"]},
+        "  the same with half the stiction band": {"prior_mean": priors["half band"]},
+        "model with stiction over the scatter band, alpha / 10 (default)": {
+            "prior_mean": priors["band-averaged"]
+        },
         "  the same, right alpha": {"prior_mean": priors["right alpha"]},
-        "  averaged over the 10 % scatter band": {"prior_mean": priors["band-averaged"]},
-        "  with half the stiction band": {"prior_mean": priors["half band"]},
-        "  family of bands x1, x0.5, x1.5 (MAP choice)": {"prior_mean": family},
+        "  the same, family of bands x1, x0.5, x1.5 (MAP choice)": {"prior_mean": family},
     }
     print("\n| prior | evals to 95 %: median | IQR | reached | s/ask (CPU) |")
     print("|---|---:|---|---:|---:|")

@@ -9,9 +9,10 @@ the viscous model lacks, and the best gaits sit beside stick-slip cliffs, so the
 must be used smoothed, not point by point.
 
 :func:`model_prior` therefore simulates the robot's model **with stiction** (the dynamics
-package's stiction law and its calibrated band, ``PlantOptions``' defaults; degradation,
-noise and scatter off) on a Sobol design of gaits, each optionally on its own draw of the
-actuator parameters from a stated log-normal band, and fits a GP to the results
+package's stiction law and its calibrated band, ``PlantOptions``' default; degradation and
+noise off) on a Sobol design of gaits, each on its own draw of the actuator parameters from the
+stated log-normal scatter band (by default; the GP's noise term absorbs the draws, so its mean
+is the speed expected over the band), and fits a GP to the results
 (:func:`~ipmcfab.learning.transfer.fit_simulation_prior`): its posterior mean is a smooth
 prior mean ``m(x)`` that the optimiser then uses as ``a m(x) + b`` with ``a`` and ``b``
 learned (so a model whose alpha is off by 10x, which scales every speed by 0.1 with stiction
@@ -55,10 +56,11 @@ N_PRIOR_GAITS = 512
 #: The stiction bands a model prior chooses among, as factors of the calibrated band.
 #: assumption: measured in benchmarks/learning.py (part plant).
 PRIOR_BAND_FACTORS: tuple[float, ...] = (1.0,)
-#: Log-normal spread of the actuator parameters the prior averages over, by default none: the
-#: nominal model with stiction, smoothed by the GP, measured better on the plant than the
-#: average over a 10 % band (benchmarks/learning.py, part plant). assumption.
-PRIOR_SCATTER_FRAC = 0.0
+#: Log-normal spread of the actuator parameters the prior averages over: the dynamics
+#: package's stated scatter between nominally identical actuators (``PlantOptions``' default).
+#: Averaging over it measured better on the plant than the nominal parameters alone (robots
+#: 0, 3, 4, 5 of benchmarks/learning.py, part plant).
+PRIOR_SCATTER_FRAC = PlantOptions().scatter_frac
 
 
 @dataclass(frozen=True, eq=False)

@@ -24,7 +24,7 @@ def test_speeds_with_stiction_scale_with_alpha_and_flip_with_the_sign() -> None:
     # Without scatter it is the plant's own law on the nominal robot, stiction included.
     nominal = RobotPlant(model, PlantOptions(scatter_frac=0.0, degradation=False))
     expected = [nominal.expected_speed(np.r_[0.0, g]) for g in GAITS]
-    np.testing.assert_allclose(right, expected)
+    np.testing.assert_allclose(prior_speeds(ModelSource(model, scatter_frac=0.0), GAITS), expected)
 
 
 def test_scatter_draws_change_the_speeds_reproducibly() -> None:
@@ -32,7 +32,8 @@ def test_scatter_draws_change_the_speeds_reproducibly() -> None:
     drawn = ModelSource(model, scatter_frac=0.1, seed=3)
     first = prior_speeds(drawn, GAITS)
     np.testing.assert_array_equal(first, prior_speeds(drawn, GAITS))
-    assert not np.allclose(first, prior_speeds(ModelSource(model), GAITS), rtol=1e-3)
+    nominal = prior_speeds(ModelSource(model, scatter_frac=0.0), GAITS)
+    assert not np.allclose(first, nominal, rtol=1e-3)
 
 
 def test_the_prior_is_built_once_and_its_optimum_is_the_first_trial() -> None:
