@@ -370,6 +370,9 @@ def plant_table(
         },
         "  the same, right alpha": {"prior_mean": priors["right alpha"]},
         "  the same, family of bands x1, x0.5, x1.5 (MAP choice)": {"prior_mean": family},
+        "  the same or the nominal parameters (MAP choice)": {
+            "prior_mean": [priors["band-averaged"], priors["stiction"]]
+        },
     }
     print("\n| prior | evals to 95 %: median | IQR | reached | s/ask (CPU) |")
     print("|---|---:|---|---:|---:|")
