@@ -56,7 +56,12 @@ from ipmcfab.learning import (  # noqa: E402
     ShrinkingTarget,
 )
 from ipmcfab.learning.kernels import SquaredExponential  # noqa: E402
-from ipmcfab.learning.model_prior import ModelSource, model_prior, prior_means  # noqa: E402
+from ipmcfab.learning.model_prior import (  # noqa: E402
+    MODEL_PRIOR_RESIDUAL_VARIANCE,
+    ModelSource,
+    model_prior,
+    prior_means,
+)
 from ipmcfab.learning.objective import GaitObjective, full_phases, grid_optimum  # noqa: E402
 from ipmcfab.learning.robots import model_objective  # noqa: E402
 from ipmcfab.learning.testfunctions import TEST_FUNCTIONS, best_after  # noqa: E402
@@ -366,11 +371,15 @@ def plant_table(
         "model with stiction, nominal parameters, alpha / 10": {"prior_mean": priors["stiction"]},
         "  the same with half the stiction band": {"prior_mean": priors["half band"]},
         "model with stiction over the scatter band, alpha / 10 (default)": {
+            "prior_mean": priors["band-averaged"],
+            "residual_variance": MODEL_PRIOR_RESIDUAL_VARIANCE,
+        },
+        "  the same, residual variance 0.1 (the optimiser's default)": {
             "prior_mean": priors["band-averaged"]
         },
-        "  the same, right alpha": {"prior_mean": priors["right alpha"]},
-        "  the same, family of bands x1, x0.5, x1.5 (MAP choice)": {"prior_mean": family},
-        "  the same or the nominal parameters (MAP choice)": {
+        "  the same at 0.1, right alpha": {"prior_mean": priors["right alpha"]},
+        "  the same at 0.1, family of bands x1, x0.5, x1.5 (MAP choice)": {"prior_mean": family},
+        "  the same at 0.1 or the nominal parameters (MAP choice)": {
             "prior_mean": [priors["band-averaged"], priors["stiction"]]
         },
     }

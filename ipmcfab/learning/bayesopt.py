@@ -216,6 +216,10 @@ class BayesianOptimizer:
         prior_scale: ``"learned"`` (default: the GP's prior mean is ``a m(x) + b``, with
             ``a`` and ``b`` Gaussian and inferred with the GP) or ``"fixed"`` (the GP models
             ``y - m``, the paper's Alg. 2).
+        residual_variance: with a prior mean, the variance (in units of the data's scale)
+            the kernel terms start from and the trigonometric mean's prior centres on: how
+            much of the variation the model is taken to leave unexplained (default
+            :data:`RESIDUAL_VARIANCE`).
     """
 
     def __init__(
@@ -234,6 +238,7 @@ class BayesianOptimizer:
         harmonic: bool | None = None,
         additive: bool | None = None,
         prior_scale: str = "learned",
+        residual_variance: float = RESIDUAL_VARIANCE,
     ) -> None:
         self.space = SearchSpace.make(bounds, periodic)
         if acquisition is None:
@@ -264,6 +269,9 @@ class BayesianOptimizer:
             )
         if kernel is not None and not isinstance(kernel, Kernel):
             raise OptimizerError("kernel must be an ipmcfab.learning.kernels.Kernel")
+        if not (np.isfinite(residual_variance) and residual_variance > 0):
+            raise OptimizerError(f"residual_variance must be > 0, got {residual_variance}")
+        self.residual_variance = float(residual_variance)
         if not (np.isfinite(noise_variance) and noise_variance > 0):
             raise OptimizerError(f"noise_variance must be > 0, got {noise_variance}")
         self.prior_mean = prior_mean
@@ -273,7 +281,7 @@ class BayesianOptimizer:
         if kernel is None and prior_mean is not None:
             # The model explains most of the variation: its error starts small.
             self.kernel = self.kernel.with_theta(
-                np.append(self.kernel.theta[:-1], np.log(RESIDUAL_VARIANCE))
+                np.append(self.kernel.theta[:-1], np.log(self.residual_variance))
             )
         self.harmonic = bool(self.space.periodic.any()) if harmonic is None else bool(harmonic)
         n_plain = int((~self.space.periodic).sum())
@@ -313,12 +321,12 @@ class BayesianOptimizer:
         full = self.kernel
         if self.harmonic:
             dims = np.flatnonzero(self.space.periodic).tolist()
-            v = 1.0 if self._prior is None else RESIDUAL_VARIANCE
+            v = 1.0 if self._prior is None else self.residual_variance
             prior = LogNormalPrior(float(np.log(v)), 1.5)
             full = Sum(full, HarmonicKernel(dims, v, variance_prior=prior))
         if self.additive:
             plain = np.flatnonzero(~self.space.periodic).tolist()
-            v = 1.0 if self._prior is None else RESIDUAL_VARIANCE
+            v = 1.0 if self._prior is None else self.residual_variance
             full = Sum(
                 full,
                 AdditiveKernel(

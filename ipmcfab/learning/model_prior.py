@@ -42,6 +42,7 @@ __all__ = [
     "model_prior",
     "prior_means",
     "prior_speeds",
+    "MODEL_PRIOR_RESIDUAL_VARIANCE",
     "N_PRIOR_GAITS",
     "PRIOR_BAND_FACTORS",
     "PRIOR_SCATTER_FRAC",
@@ -53,6 +54,12 @@ FloatArray = NDArray[np.float64]
 #: stiction (60 s trials) and 6-7 s to fit, once per optimiser; measured in
 #: benchmarks/learning.py (part plant).
 N_PRIOR_GAITS = 512
+#: The residual variance (``BayesianOptimizer(residual_variance=...)``) a model prior is used
+#: with: the smoothed model with stiction leaves more unexplained than the optimiser's default
+#: 0.1 assumes. assumption: 0.5 measured better than 0.1 on the plant (robot 4 of
+#: benchmarks/learning.py, part plant: 7 evaluations to 95 %, 8/10, against 19.5, 6/10; the
+#: first trial, and so robots 0, 3 and 5, unchanged).
+MODEL_PRIOR_RESIDUAL_VARIANCE = 0.5
 #: The stiction bands a model prior chooses among, as factors of the calibrated band.
 #: assumption: measured in benchmarks/learning.py (part plant).
 PRIOR_BAND_FACTORS: tuple[float, ...] = (1.0,)

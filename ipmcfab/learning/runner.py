@@ -21,7 +21,7 @@ from ipmcfab.learning.acquisition import TargetRule
 from ipmcfab.learning.bayesopt import BayesianOptimizer
 from ipmcfab.learning.gp import MeanFunction
 from ipmcfab.learning.kernels import Kernel
-from ipmcfab.learning.model_prior import ModelSource, prior_means
+from ipmcfab.learning.model_prior import MODEL_PRIOR_RESIDUAL_VARIANCE, ModelSource, prior_means
 from ipmcfab.learning.policy_gradient import PolicyGradient
 from ipmcfab.learning.random_search import RandomSearch
 from ipmcfab.learning.transfer import SimulationPrior, transfer_optimizer
@@ -134,8 +134,12 @@ def make_optimizer(
             raise OptimizerError(
                 "method bo-residual needs a model (the simulator) as its prior", field="method"
             )
-        mean = prior_means(model) if isinstance(model, ModelSource) else model
-        return BayesianOptimizer(bounds, periodic, prior_mean=mean, seed=seed, **chosen)
+        if isinstance(model, ModelSource):
+            chosen["residual_variance"] = MODEL_PRIOR_RESIDUAL_VARIANCE
+            return BayesianOptimizer(
+                bounds, periodic, prior_mean=prior_means(model), seed=seed, **chosen
+            )
+        return BayesianOptimizer(bounds, periodic, prior_mean=model, seed=seed, **chosen)
     if method == "bo-transfer":
         if sim_prior is None:
             raise OptimizerError(

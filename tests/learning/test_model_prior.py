@@ -8,7 +8,12 @@ import pytest
 from ipmcfab.dynamics import PlantOptions, RobotPlant, model_for_robot
 from ipmcfab.errors import OptimizerError
 from ipmcfab.learning.bayesopt import BayesianOptimizer
-from ipmcfab.learning.model_prior import ModelSource, model_prior, prior_speeds
+from ipmcfab.learning.model_prior import (
+    MODEL_PRIOR_RESIDUAL_VARIANCE,
+    ModelSource,
+    model_prior,
+    prior_speeds,
+)
 from ipmcfab.learning.runner import make_optimizer
 
 GAITS = np.array([[30.0, 300.0, 150.0], [90.0, 10.0, 200.0], [0.0, 270.0, 90.0]])
@@ -42,6 +47,7 @@ def test_the_prior_is_built_once_and_its_optimum_is_the_first_trial() -> None:
     assert model_prior(source) is prior  # cached per source
     opt = make_optimizer("bo-residual", [(0.0, 360.0)] * 3, [True] * 3, 0, model=source)
     assert isinstance(opt, BayesianOptimizer)
+    assert opt.residual_variance == MODEL_PRIOR_RESIDUAL_VARIANCE
     first = opt.ask()
     sample = 360.0 * np.random.default_rng(0).uniform(size=(2000, 3))
     # The first trial is the prior mean's maximiser: no random gait beats it in the prior.
@@ -62,3 +68,8 @@ def test_malformed_sources_are_refused_naming_the_field(
     with pytest.raises(OptimizerError) as caught:
         ModelSource(model_for_robot("LBBL"), **change)  # type: ignore[arg-type]
     assert caught.value.field == field
+
+
+def test_a_residual_variance_must_be_positive() -> None:
+    with pytest.raises(OptimizerError, match="residual_variance must be > 0"):
+        BayesianOptimizer([(0.0, 360.0)], [True], prior_mean=np.sin, residual_variance=0.0)
