@@ -21,6 +21,7 @@ from ipmcfab.learning.acquisition import TargetRule
 from ipmcfab.learning.bayesopt import BayesianOptimizer
 from ipmcfab.learning.gp import MeanFunction
 from ipmcfab.learning.kernels import Kernel
+from ipmcfab.learning.model_prior import MODEL_PRIOR_RESIDUAL_VARIANCE, ModelSource, prior_means
 from ipmcfab.learning.policy_gradient import PolicyGradient
 from ipmcfab.learning.random_search import RandomSearch
 from ipmcfab.learning.transfer import SimulationPrior, transfer_optimizer
@@ -96,7 +97,7 @@ def make_optimizer(
     *,
     initial: FloatArray | None = None,
     target: float | TargetRule | None = None,
-    model: MeanFunction | None = None,
+    model: MeanFunction | ModelSource | None = None,
     sim_prior: SimulationPrior | None = None,
     kernel: Kernel | None = None,
 ) -> AskTell:
@@ -111,7 +112,9 @@ def make_optimizer(
         seed: the optimiser's seed.
         initial: (d,) starting policy of ``pg`` (default all zeros).
         target: the PI target (a value or a rule); None = the optimiser's default.
-        model: the existing model ``f_e`` (inputs -> value) for ``bo-residual``.
+        model: the existing model for ``bo-residual``: a function ``f_e`` (inputs -> value),
+            or a :class:`~ipmcfab.learning.model_prior.ModelSource`, whose prior is the robot's
+            model with stiction, smoothed (:func:`~ipmcfab.learning.model_prior.prior_means`).
         sim_prior: the simulation GP for ``bo-transfer``.
         kernel: the GP kernel (e.g. time-aware); None = the default (for ``bo-transfer``,
             the kernel fitted in simulation).
@@ -130,6 +133,11 @@ def make_optimizer(
         if model is None:
             raise OptimizerError(
                 "method bo-residual needs a model (the simulator) as its prior", field="method"
+            )
+        if isinstance(model, ModelSource):
+            chosen["residual_variance"] = MODEL_PRIOR_RESIDUAL_VARIANCE
+            return BayesianOptimizer(
+                bounds, periodic, prior_mean=prior_means(model), seed=seed, **chosen
             )
         return BayesianOptimizer(bounds, periodic, prior_mean=model, seed=seed, **chosen)
     if method == "bo-transfer":
