@@ -329,7 +329,8 @@ def plant_table(
     }
     print(
         f"\n## Plant (LBBL, robot seed {robot_seed}, stiction band "
-        f"{options.stiction_band_frac:g}, scatter {defaults.scatter_frac:g}, noise "
+        f"{options.stiction_band_frac:g}, scatter "
+        f"{'Table 1' if defaults.scatter_frac is None else f'{defaults.scatter_frac:g}'}, noise "
         f"{defaults.speed_noise_cm_min:g} cm/min, degradation {'on' if degradation else 'off'}): "
         f"fresh grid optimum {optimum.speed_cm_min:.4f} cm/min at "
         f"{np.round(optimum.phases_deg, 1).tolist()} deg "

@@ -45,6 +45,7 @@ __all__ = [
     "RobotPlant",
     "STICTION_REFERENCE_V",
     "TABLE1_LOG_SD",
+    "scatter_model",
     "ALPHA_LOG_SD",
     "PLANT_PRESETS",
     "plant_preset",
@@ -210,8 +211,9 @@ def _log_sd(model: ChainModel, name: str, sigma: float | None) -> FloatArray:
     return np.full(size, TABLE1_LOG_SD[(name, "body")])
 
 
-def _scatter(model: ChainModel, sigma: float | None, rng: np.random.Generator) -> ChainModel:
-    """Multiply every per-actuator parameter by an independent log-normal factor."""
+def scatter_model(model: ChainModel, sigma: float | None, rng: np.random.Generator) -> ChainModel:
+    """``model`` with every per-actuator parameter times an independent log-normal factor of
+    log standard deviation ``sigma`` (None: each parameter's Table 1 spread, TABLE1_LOG_SD)."""
     if sigma == 0:
         return model
     changes = {}
@@ -246,7 +248,7 @@ class RobotPlant:
     def reset(self) -> None:
         """Back to fresh actuators and the seed's first noise draw (same robot, same scatter)."""
         rng = np.random.default_rng(self.seed)
-        self._scattered = _scatter(self.nominal_model, self.options.scatter_frac, rng)
+        self._scattered = scatter_model(self.nominal_model, self.options.scatter_frac, rng)
         self._rng = rng
         #: (n_a,) wear charge so far (C): charge passed, weighted by the drive voltage.
         self.charge_passed_c = np.zeros(self.nominal_model.n_actuators)

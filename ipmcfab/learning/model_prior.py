@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 from scipy.stats import qmc
 
 from ipmcfab.dynamics import DEFAULT_DRIVE, ChainModel, Drive, PlantOptions, RobotPlant
-from ipmcfab.dynamics.chain import PHYSICAL_FIELDS
+from ipmcfab.dynamics.plant import scatter_model
 from ipmcfab.errors import OptimizerError
 from ipmcfab.learning.gp import MeanFunction
 from ipmcfab.learning.objective import full_phases
@@ -81,7 +81,7 @@ class ModelSource:
         stiction_band_frac: the legs' stiction band (``PlantOptions``' field of that name);
             default the dynamics package's calibrated value.
         scatter_frac: log-normal spread of every actuator parameter each simulated gait draws
-            from (0: the nominal model).
+            from (0: the nominal model; None: each parameter's Table 1 spread, as the plant).
         n_gaits: simulated gaits.
         seed: seeds the design and the parameter draws.
         band_factors: the family of stiction bands, as factors of ``stiction_band_frac``,
@@ -92,7 +92,7 @@ class ModelSource:
     drive: Drive = DEFAULT_DRIVE
     sign: float = 1.0
     stiction_band_frac: float = PlantOptions().stiction_band_frac
-    scatter_frac: float = PRIOR_SCATTER_FRAC
+    scatter_frac: float | None = PRIOR_SCATTER_FRAC
     n_gaits: int = N_PRIOR_GAITS
     seed: int = 0
     band_factors: tuple[float, ...] = PRIOR_BAND_FACTORS
@@ -109,27 +109,15 @@ class ModelSource:
                 f"band_factors must be one or more factors within 0-10, got {self.band_factors}",
                 field="band_factors",
             )
-        if not 0 <= self.scatter_frac <= 1:
+        if self.scatter_frac is not None and not 0 <= self.scatter_frac <= 1:
             raise OptimizerError(
                 f"scatter_frac must be within 0-1, got {self.scatter_frac}", field="scatter_frac"
             )
 
 
-def _draw(model: ChainModel, sigma: float, rng: np.random.Generator) -> ChainModel:
-    """The model with every per-actuator parameter times an independent log-normal factor."""
-    if sigma == 0:
-        return model
-    changes = {
-        name: getattr(model, name) * np.exp(sigma * rng.standard_normal(getattr(model, name).shape))
-        for name in PHYSICAL_FIELDS
-    }
-    changes["grip_capacitance_f"] = changes["capacitance_f"][model.n_bodies :]
-    return model.replace(**changes)
-
-
 def prior_speeds(source: ModelSource, free_deg: FloatArray) -> FloatArray:
     """Speeds (n,) (cm/min, signed by ``source.sign``) of free phases (n, d) on the model with
-    stiction, each gait on its own parameter draw when ``source.scatter_frac`` > 0."""
+    stiction, each gait on its own parameter draw unless ``source.scatter_frac`` is 0."""
     options = PlantOptions(
         stiction_band_frac=source.stiction_band_frac,
         degradation=False,
@@ -141,8 +129,8 @@ def prior_speeds(source: ModelSource, free_deg: FloatArray) -> FloatArray:
     speeds = []
     for phases in full_phases(free_deg):
         robot = nominal
-        if source.scatter_frac > 0:
-            robot = RobotPlant(_draw(source.model, source.scatter_frac, rng), options)
+        if source.scatter_frac != 0:
+            robot = RobotPlant(scatter_model(source.model, source.scatter_frac, rng), options)
         speeds.append(robot.expected_speed(phases, source.drive))
     return source.sign * np.array(speeds)
 
