@@ -224,25 +224,59 @@ def run_cura(mesh: trimesh.Trimesh, work: Path) -> str:
     return out.read_text()
 
 
-#: What every run of the command pays before it reads the part: the interpreter, then the
-#: libraries ``ipmcfab slice`` needs (numpy, shapely, manifold3d, pydantic's models, typer).
+#: A typer command with ``ipmcfab slice``'s eleven parameters, parsing the benchmark's
+#: arguments and validating one pydantic model, and doing nothing else: the least any typer
+#: + pydantic command line with these options costs. typer builds a pydantic TypeAdapter per
+#: parameter when it parses them, and pydantic's first validator loads importlib.metadata.
+TYPER_COMMAND = """
+from pathlib import Path
+import pydantic, typer
+class M(pydantic.BaseModel):
+    layer_height_mm: float
+app = typer.Typer(add_completion=False)
+@app.callback()
+def root(version: bool = typer.Option(False, "--version")) -> None: pass
+@app.command("slice")
+def s(source: str = typer.Argument(...), out: str = typer.Option(None, "-o"),
+      material: str = typer.Option("m"), printer: str = typer.Option("p"),
+      layer_height_mm: float = typer.Option(0.1), set_: list[str] = typer.Option([], "--set"),
+      preview: Path = typer.Option(None), quiet: bool = typer.Option(False),
+      strict: bool = typer.Option(False), mask_material: str | None = typer.Option(None),
+      mask_mode: str | None = typer.Option(None)) -> None:
+    M(layer_height_mm=layer_height_mm)
+app(["slice", "part.stl", "-o", "part.gcode", "--quiet", "--layer-height-mm", "0.1",
+     "--set", "extrusion_width_mm=0.45"], standalone_mode=False)
+"""
+
+#: What every run of the command pays before it reads the part, step by step: the
+#: interpreter, then each library ``ipmcfab slice`` needs added to the ones above it (the
+#: differences are each library's own import cost), then typer's and pydantic's work on a
+#: command with slice's options (:data:`TYPER_COMMAND`). The last line is the floor.
 FLOOR = {
     "python": "pass",
-    "python + libraries": "import numpy, shapely, manifold3d, typer, pydantic.main",
+    "+ numpy": "import numpy",
+    "+ shapely": "import numpy, shapely",
+    "+ manifold3d": "import numpy, shapely, manifold3d",
+    "+ pydantic": "import numpy, shapely, manifold3d, pydantic.main",
+    "+ typer": "import numpy, shapely, manifold3d, pydantic.main, typer",
+    "+ typer command": "import numpy, shapely, manifold3d\n" + TYPER_COMMAND,
 }
 
 
 def print_floor(runs: int) -> None:
-    """Median wall and CPU time (s) of the start-up steps in :data:`FLOOR`."""
-    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}  # as the slice command asks
+    """Median wall and CPU time (s) of the start-up steps in :data:`FLOOR`, interleaved."""
+    # as the slice command's entry point and body ask
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "PYDANTIC_DISABLE_PLUGINS": "__all__"}
     jobs = {
         name: functools.partial(subprocess.run, [sys.executable, "-c", code], check=True, env=env)
         for name, code in FLOOR.items()
     }
     results = timed_rounds({k: (lambda j=j: str(j())) for k, j in jobs.items()}, runs)
-    print("\nstart-up floor (median)")
+    print("\nstart-up floor (median; each line adds one library to the line above)")
+    previous = 0.0
     for name, (wall, cpu, _) in results.items():
-        print(f"{name:<20} wall {wall:5.2f} s  cpu {cpu:5.2f} s")
+        print(f"{name:<20} wall {wall:5.3f} s  cpu {cpu:5.3f} s  (+{cpu - previous:5.3f} s cpu)")
+        previous = cpu
 
 
 def print_ratios(rows: list[dict[str, object]]) -> None:

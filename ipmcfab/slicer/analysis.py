@@ -10,6 +10,7 @@ from __future__ import annotations
 import contextlib
 import math
 import re
+from collections import Counter
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -335,7 +336,8 @@ def analyze_gcode(
         flow = np.where(printing, moves.de * area / np.where(t > 0, t, np.inf), 0.0)
         feed = np.where(printing, moves.de / np.where(t > 0, t, np.inf), 0.0)
     z_print = np.round(moves.z1[printing], 4)
-    # Distinct heights by sorting: np.unique of a plain array imports numpy.ma (20 ms).
+    # Distinct values by sorting or sets, here and below: np.unique imports numpy.ma (9 ms of
+    # every command that reads G-code, measured).
     layers = int(np.count_nonzero(np.diff(np.sort(z_print)))) + 1 if len(z_print) else 0
     reached = np.column_stack([moves.x1, moves.y1, moves.z1])
     lo, hi = reached.min(axis=0), reached.max(axis=0)
@@ -344,7 +346,7 @@ def analyze_gcode(
     part = float(moves.de[~moves.auxiliary & (xy > 0)].sum()) * area
     tools = _tool_infos(moves, facts, t, flow, feed, printing, area, xy)
     changes = facts["tool_changes"]
-    per_layer = [c for c in np.unique(np.round([z for _, z in changes], 4), return_counts=True)[1]]
+    per_layer = Counter(np.round([z for _, z in changes], 4).tolist()).values()
     return GcodeInfo(
         layers=layers,
         filament_mm=filament,
@@ -399,7 +401,7 @@ def _tool_infos(
 ) -> tuple[ToolInfo, ...] | None:
     """Per-tool figures of a program that selects more than one tool, else None."""
     assert moves.tool is not None
-    used = sorted({int(v) for v in np.unique(moves.tool)} | {c for c, _ in facts["tool_changes"]})
+    used = sorted(set(moves.tool.tolist()) | {c for c, _ in facts["tool_changes"]})
     if len(used) < 2:
         return None
     densities = _tool_densities(facts.get("tool_density_g_cm3"))
@@ -418,7 +420,7 @@ def _tool_infos(
         out.append(
             ToolInfo(
                 tool=n,
-                layers=len(np.unique(np.round(moves.z1[extruding], 4))),
+                layers=len(set(np.round(moves.z1[extruding], 4).tolist())),
                 filament_mm=filament,
                 filament_mm3=filament * area,
                 filament_g=None if density is None else filament * area * density / 1000.0,

@@ -13,6 +13,7 @@ from pydantic import Field, model_validator
 
 from ipmcfab.resources import find_recipe
 from ipmcfab.specs.base import Provenanced, Spec, apply_overrides, load_toml, parse_spec
+from ipmcfab.specs.material_chemistry import ChemistryProperties  # re-exported
 
 __all__ = [
     "ChemistryProperties",
@@ -25,17 +26,6 @@ __all__ = [
     "load_chemistry_recipe",
     "USER_PROVENANCE",
 ]
-
-
-class ChemistryProperties(Provenanced):
-    """Constants the hydrolysis and plating recipes need from the material."""
-
-    equivalent_weight_g_per_eq: float = Field(
-        gt=100, le=5000, description="Equivalent weight of the ionomer (g/eq)."
-    )
-    precursor_group: Literal["SO2F"] = Field(
-        default="SO2F", description="Functional group of the printed precursor."
-    )
 
 
 class HydrolysisRecipe(Provenanced):

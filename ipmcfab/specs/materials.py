@@ -8,8 +8,8 @@ from pydantic import Field
 
 from ipmcfab.resources import find_recipe
 from ipmcfab.specs.base import Spec, load_spec
-from ipmcfab.specs.chemistry import ChemistryProperties
 from ipmcfab.specs.electromech import ElectromechanicalProperties
+from ipmcfab.specs.material_chemistry import ChemistryProperties
 from ipmcfab.specs.printing import PrintProperties
 
 __all__ = ["Material", "load_material"]
