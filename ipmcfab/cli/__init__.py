@@ -8,13 +8,14 @@ application with every command registered, for ``--help`` and for tests.
 
 from __future__ import annotations
 
+import gc
 import os
 import sys
 import types
 from importlib import import_module
 from typing import Any
 
-__all__ = ["app", "main", "COMMAND_MODULES"]
+__all__ = ["app", "main", "COMMAND_MODULES", "BOUNDED_COMMANDS"]
 
 #: The module under ``ipmcfab.cli`` that registers each top-level command.
 COMMAND_MODULES = {
@@ -34,6 +35,16 @@ COMMAND_MODULES = {
 }
 
 
+#: Commands that do one bounded job and exit: Python's cyclic garbage collector stays off for
+#: their whole run. Nearly everything they allocate (the libraries' modules, the meshes, the
+#: G-code) lives until the process ends, and the collector's passes over it were 6 % of
+#: ``ipmcfab slice``'s CPU on the spike and 14 % on the 20 mm sphere, for no memory back: the
+#: peak resident size was the same within 0.5 % (spike, sphere, actuator, a crawler robot;
+#: measured). Every other command (optimisers, campaigns: minutes to hours) gets the
+#: collector back once its modules are loaded.
+BOUNDED_COMMANDS = frozenset({"slice", "gcode-info"})
+
+
 def _load(modules: set[str]) -> Any:
     for module in sorted(modules):
         import_module(f"ipmcfab.cli.{module}")
@@ -48,7 +59,16 @@ def main() -> None:
     os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
     command = next((a for a in sys.argv[1:] if not a.startswith("-")), None)
     needed = {COMMAND_MODULES[command]} if command in COMMAND_MODULES else None
-    _load(needed or set(COMMAND_MODULES.values()))()
+    collecting = gc.isenabled()
+    gc.disable()  # loading the modules allocates what lives for the whole run anyway
+    try:
+        app = _load(needed or set(COMMAND_MODULES.values()))
+        if command not in BOUNDED_COMMANDS and collecting:
+            gc.enable()
+        app()
+    finally:
+        if collecting:
+            gc.enable()
 
 
 class _Package(types.ModuleType):

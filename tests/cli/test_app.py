@@ -127,3 +127,26 @@ def test_every_command_names_the_module_that_registers_it() -> None:
 
     names = set(typer.main.get_command(app).commands)  # type: ignore[attr-defined]
     assert {name for name in names if not name.startswith("_")} == set(COMMAND_MODULES)
+
+
+@pytest.mark.parametrize("command", ["gcode-info", "shape"])
+def test_main_leaves_the_garbage_collector_as_it_found_it(
+    command: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # main() pauses the collector (for the whole run of a bounded command such as gcode-info);
+    # a caller that runs it in process gets its collector back, even after an error.
+    import gc
+
+    from ipmcfab.cli import BOUNDED_COMMANDS, main
+
+    assert ("gcode-info" in BOUNDED_COMMANDS) and ("shape" not in BOUNDED_COMMANDS)
+    monkeypatch.setattr("sys.argv", ["ipmcfab", command, str(tmp_path / "missing")])
+    for enabled in (True, False):
+        (gc.enable if enabled else gc.disable)()
+        try:
+            with pytest.raises(SystemExit) as exit_:
+                main()
+            assert gc.isenabled() is enabled
+        finally:
+            gc.enable()
+        assert exit_.value.code == 2  # a missing file: one user error, not a crash
