@@ -18,7 +18,9 @@ installed is skipped with a message.
 The package is byte-compiled first (``compileall``), as ``pip install`` leaves it: with
 ``PYTHONDONTWRITEBYTECODE`` set, an editable install would otherwise recompile ~40 modules on
 every run of the command. After the table, the ratios to PrusaSlicer per part: the command's
-wall and CPU time, and the in-process ``slice_part``'s wall time.
+wall and CPU time, and the in-process ``slice_part``'s wall time. Last, the start-up floor step
+by step (the interpreter, each library the command needs, then a typer command with slice's
+options that does nothing), timed in the same rounds as both commands on the spike.
 
 Run: ``.venv/bin/python benchmarks/slicer.py [--runs 5] [--json out.json]``.
 CuraEngine needs Cura's ``fdmprinter.def.json``: set ``CURA_DEFINITIONS`` to its folder, or
@@ -263,20 +265,41 @@ FLOOR = {
 }
 
 
-def print_floor(runs: int) -> None:
-    """Median wall and CPU time (s) of the start-up steps in :data:`FLOOR`, interleaved."""
+#: The part whose commands are timed beside the floor: the smallest, where start-up dominates.
+FLOOR_PART = "spike-0.3"
+
+
+def print_floor(runs: int, tools: dict[str, Callable[[trimesh.Trimesh, Path], str]]) -> None:
+    """Median wall and CPU time (s) of the start-up steps in :data:`FLOOR`.
+
+    The rounds also run ``tools`` (the commands: ipmcfab's, PrusaSlicer's) on the smallest
+    part, :data:`FLOOR_PART`, so the floor and the whole runs it is compared with share the
+    machine's load.
+    """
     # as the slice command's entry point and body ask
     env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "PYDANTIC_DISABLE_PLUGINS": "__all__"}
-    jobs = {
-        name: functools.partial(subprocess.run, [sys.executable, "-c", code], check=True, env=env)
-        for name, code in FLOOR.items()
-    }
-    results = timed_rounds({k: (lambda j=j: str(j())) for k, j in jobs.items()}, runs)
-    print("\nstart-up floor (median; each line adds one library to the line above)")
+    mesh = place_on_bed(thin_parts()[FLOOR_PART], PRINTER)[0]
+    with tempfile.TemporaryDirectory() as tmp:
+        jobs: dict[str, Callable[[], str]] = {
+            name: functools.partial(_run_code, code, env) for name, code in FLOOR.items()
+        }
+        jobs.update(
+            {f"{tool} {FLOOR_PART}": functools.partial(run, mesh, Path(tmp))
+             for tool, run in tools.items()}
+        )  # fmt: skip
+        results = timed_rounds(jobs, runs)
+    print("\nstart-up floor (median; each line adds one library to the line above), and the")
+    print(f"commands on {FLOOR_PART} in the same rounds")
     previous = 0.0
     for name, (wall, cpu, _) in results.items():
-        print(f"{name:<20} wall {wall:5.3f} s  cpu {cpu:5.3f} s  (+{cpu - previous:5.3f} s cpu)")
+        step = f"  (+{cpu - previous:5.3f} s cpu)" if name in FLOOR else ""
+        print(f"{name:<26} wall {wall:5.3f} s  cpu {cpu:5.3f} s{step}")
         previous = cpu
+
+
+def _run_code(code: str, env: dict[str, str]) -> str:
+    subprocess.run([sys.executable, "-c", code], check=True, env=env)
+    return ""
 
 
 def print_ratios(rows: list[dict[str, object]]) -> None:
@@ -350,7 +373,7 @@ def main() -> int:
             )
     print(f"load average at end: {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
     print_ratios(rows)
-    print_floor(args.runs)
+    print_floor(args.runs, {k: v for k, v in tools.items() if k in ("ipmcfab CLI", "prusa-slicer")})
     if args.json:
         args.json.write_text(json.dumps(rows, indent=1))
     return 0
