@@ -18,7 +18,9 @@ installed is skipped with a message.
 The package is byte-compiled first (``compileall``), as ``pip install`` leaves it: with
 ``PYTHONDONTWRITEBYTECODE`` set, an editable install would otherwise recompile ~40 modules on
 every run of the command. After the table, the ratios to PrusaSlicer per part: the command's
-wall and CPU time, and the in-process ``slice_part``'s wall time.
+wall and CPU time, and the in-process ``slice_part``'s wall time. Last, the start-up floor step
+by step (the interpreter, each library the command needs, then a typer command with slice's
+options that does nothing), timed in the same rounds as both commands on the spike.
 
 Run: ``.venv/bin/python benchmarks/slicer.py [--runs 5] [--json out.json]``.
 CuraEngine needs Cura's ``fdmprinter.def.json``: set ``CURA_DEFINITIONS`` to its folder, or
@@ -224,25 +226,80 @@ def run_cura(mesh: trimesh.Trimesh, work: Path) -> str:
     return out.read_text()
 
 
-#: What every run of the command pays before it reads the part: the interpreter, then the
-#: libraries ``ipmcfab slice`` needs (numpy, shapely, manifold3d, pydantic's models, typer).
+#: A typer command with ``ipmcfab slice``'s eleven parameters, parsing the benchmark's
+#: arguments and validating one pydantic model, and doing nothing else: the least any typer
+#: + pydantic command line with these options costs. typer builds a pydantic TypeAdapter per
+#: parameter when it parses them, and pydantic's first validator loads importlib.metadata.
+TYPER_COMMAND = """
+from pathlib import Path
+import pydantic, typer
+class M(pydantic.BaseModel):
+    layer_height_mm: float
+app = typer.Typer(add_completion=False)
+@app.callback()
+def root(version: bool = typer.Option(False, "--version")) -> None: pass
+@app.command("slice")
+def s(source: str = typer.Argument(...), out: str = typer.Option(None, "-o"),
+      material: str = typer.Option("m"), printer: str = typer.Option("p"),
+      layer_height_mm: float = typer.Option(0.1), set_: list[str] = typer.Option([], "--set"),
+      preview: Path = typer.Option(None), quiet: bool = typer.Option(False),
+      strict: bool = typer.Option(False), mask_material: str | None = typer.Option(None),
+      mask_mode: str | None = typer.Option(None)) -> None:
+    M(layer_height_mm=layer_height_mm)
+app(["slice", "part.stl", "-o", "part.gcode", "--quiet", "--layer-height-mm", "0.1",
+     "--set", "extrusion_width_mm=0.45"], standalone_mode=False)
+"""
+
+#: What every run of the command pays before it reads the part, step by step: the
+#: interpreter, then each library ``ipmcfab slice`` needs added to the ones above it (the
+#: differences are each library's own import cost), then typer's and pydantic's work on a
+#: command with slice's options (:data:`TYPER_COMMAND`). The last line is the floor.
 FLOOR = {
     "python": "pass",
-    "python + libraries": "import numpy, shapely, manifold3d, typer, pydantic.main",
+    "+ numpy": "import numpy",
+    "+ shapely": "import numpy, shapely",
+    "+ manifold3d": "import numpy, shapely, manifold3d",
+    "+ pydantic": "import numpy, shapely, manifold3d, pydantic.main",
+    "+ typer": "import numpy, shapely, manifold3d, pydantic.main, typer",
+    "+ typer command": "import numpy, shapely, manifold3d\n" + TYPER_COMMAND,
 }
 
 
-def print_floor(runs: int) -> None:
-    """Median wall and CPU time (s) of the start-up steps in :data:`FLOOR`."""
-    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}  # as the slice command asks
-    jobs = {
-        name: functools.partial(subprocess.run, [sys.executable, "-c", code], check=True, env=env)
-        for name, code in FLOOR.items()
-    }
-    results = timed_rounds({k: (lambda j=j: str(j())) for k, j in jobs.items()}, runs)
-    print("\nstart-up floor (median)")
+#: The part whose commands are timed beside the floor: the smallest, where start-up dominates.
+FLOOR_PART = "spike-0.3"
+
+
+def print_floor(runs: int, tools: dict[str, Callable[[trimesh.Trimesh, Path], str]]) -> None:
+    """Median wall and CPU time (s) of the start-up steps in :data:`FLOOR`.
+
+    The rounds also run ``tools`` (the commands: ipmcfab's, PrusaSlicer's) on the smallest
+    part, :data:`FLOOR_PART`, so the floor and the whole runs it is compared with share the
+    machine's load.
+    """
+    # as the slice command's entry point and body ask
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "PYDANTIC_DISABLE_PLUGINS": "__all__"}
+    mesh = place_on_bed(thin_parts()[FLOOR_PART], PRINTER)[0]
+    with tempfile.TemporaryDirectory() as tmp:
+        jobs: dict[str, Callable[[], str]] = {
+            name: functools.partial(_run_code, code, env) for name, code in FLOOR.items()
+        }
+        jobs.update(
+            {f"{tool} {FLOOR_PART}": functools.partial(run, mesh, Path(tmp))
+             for tool, run in tools.items()}
+        )  # fmt: skip
+        results = timed_rounds(jobs, runs)
+    print("\nstart-up floor (median; each line adds one library to the line above), and the")
+    print(f"commands on {FLOOR_PART} in the same rounds")
+    previous = 0.0
     for name, (wall, cpu, _) in results.items():
-        print(f"{name:<20} wall {wall:5.2f} s  cpu {cpu:5.2f} s")
+        step = f"  (+{cpu - previous:5.3f} s cpu)" if name in FLOOR else ""
+        print(f"{name:<26} wall {wall:5.3f} s  cpu {cpu:5.3f} s{step}")
+        previous = cpu
+
+
+def _run_code(code: str, env: dict[str, str]) -> str:
+    subprocess.run([sys.executable, "-c", code], check=True, env=env)
+    return ""
 
 
 def print_ratios(rows: list[dict[str, object]]) -> None:
@@ -316,7 +373,7 @@ def main() -> int:
             )
     print(f"load average at end: {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
     print_ratios(rows)
-    print_floor(args.runs)
+    print_floor(args.runs, {k: v for k, v in tools.items() if k in ("ipmcfab CLI", "prusa-slicer")})
     if args.json:
         args.json.write_text(json.dumps(rows, indent=1))
     return 0
