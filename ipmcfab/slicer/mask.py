@@ -190,7 +190,13 @@ def strip_in_layer(
     # A gap with no gap across from it (the gripper's interior gap over its coupling tab)
     # separates the regions of its own face; a strip through whatever lies behind it would
     # only replace that part with mask: it gets a skin.
-    if mode == "skin" or not partner:
+    if mode == "skin":
+        # Each face's own skin: its arc taken the skin depth in, with square ends. The hull
+        # of this arc and the one across would slant the ends wherever the two gaps differ in
+        # width (the gripper's 3.72 over 5.82 mm skins); a gap across has its own skin.
+        region = shapely.intersection(near_arc.buffer(skin_depth_mm, cap_style="flat"), section)
+        anchor = Point(x0 + normal * min(0.5 * skin_depth_mm, 1e-2))
+    elif not partner:
         hull = shapely.convex_hull(shapely.union(near_arc, far_arc))
         band = skin_band if skin_band is not None else _skin_band(section, skin_depth_mm)
         region = shapely.intersection(hull, band)

@@ -219,6 +219,12 @@ def mask_slice_settings(settings: SliceSettings, plan: MaskPlan, printer: Printe
     width = plan.mask.masking.bead_width_ratio * printer.nozzle_diameter_mm
     return settings.model_copy(
         update={
+            # A skin is one mask bead deep and a few mm long: its two round ends already
+            # take ~1.3 % of its area out of it, so the one-bead wall's widening (1.8 % of
+            # the width, standing out of both faces) has no room in the 2 % bound. A skin is
+            # no membrane wall (its sides lie on the face and on the precursor's bead), so its
+            # bead keeps the plain width (docs/masking.md).
+            "thin_wall_widening": 0.0,
             "extrusion_width_mm": width,
             "max_bead_width_mm": None
             if settings.max_bead_width_mm is None
