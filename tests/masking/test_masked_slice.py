@@ -200,7 +200,14 @@ def test_skin_mode_is_widened_by_twice_the_front():
         plan.gaps[0].strip_width_mm / 2 - plan.gaps[0].gap_width_mm / 2, rel=1e-9
     )
     assert plan.front_mm > 0.312
-    assert plan.skin_depth_mm >= 0.25
+    # the stated rule, from the recipe and the material: Pt penetration + margin, at least
+    # one mask bead (a band thinner than a bead cannot be printed)
+    mask = load_mask_material("fep-mask").masking
+    rule = max(
+        (recipe.plating.pt_penetration_um + mask.skin_margin_um) * 1e-3,
+        mask.bead_width_ratio * load_printer("ipmc-printer").nozzle_diameter_mm,
+    )
+    assert plan.skin_depth_mm == pytest.approx(rule) == pytest.approx(0.25)
 
 
 def test_skin_mode_keeps_the_mask_in_the_skin():
@@ -218,27 +225,76 @@ def test_skin_mode_keeps_the_mask_in_the_skin():
         assert layer.strip.area > 8 * plan.skin_depth_mm * plan.gaps[0].gap_width_mm
 
 
-def test_skin_mode_covers_the_widened_skins_layer_by_layer():
-    # Oracle: each gap arc of the mesh widened along its face by the plan's front D each side
-    # and taken the plan's skin depth under it (the sizes are checked above; the geometry
-    # here comes from the mesh, not the mask code).
-    part = load_input("linear-actuator", SMALL)
-    recipe = load_chemistry_recipe("carrico2019")
-    plan = plan_mask(part, load_mask_material("fep-mask"), recipe, "skin")
-    result = slice_masked(part, load_material("xr-resin"), plan, load_printer("ipmc-printer"))
+def _skin_bounds(part, result) -> list[tuple[float, float, float, float, float]]:
+    """Per layer in skin mode: (z in the part, T1 coverage, T1 outside, T0 coverage, T0
+    outside) against the oracle's skins: each gap arc of the mesh widened along its face by the
+    plan's front D each side and taken the plan's skin depth under it, square ends (the sizes
+    are checked above; the geometry comes from the mesh, not the mask code)."""
+    plan, rows = result.plan, []
     for layer in result.layers:
         z_part = layer.top_z_mm - 0.5 * layer.height_mm - result.offset_mm[2]
         expected = skin_strips(
             part, z_part, result.offset_mm, layer.section, plan.front_mm, plan.skin_depth_mm
         )
-        # eight skins, (1 + 2 D) along the face x one bead deep
-        assert expected.area > 0.9 * 8 * plan.gaps[0].strip_width_mm * plan.skin_depth_mm
+        shortest = min(g.strip_width_mm for g in plan.gaps)
+        assert expected.area > 0.9 * shortest * plan.skin_depth_mm
         rest = shapely.difference(layer.section, expected)
         t1, t0 = tool_deposit(layer, 1), tool_deposit(layer, 0)
-        assert shapely.intersection(t1, expected).area / expected.area >= 0.98
-        assert shapely.intersection(t0, rest).area / rest.area >= 0.99
-        assert shapely.difference(t0, rest).area / rest.area <= 0.02
-        # A skin is one bead deep: the bead's ends and its bulge past the face weigh, and T1
-        # stands 0.038-0.055 of the skins' area out of them (docs/masking.md), over the
-        # issue's 0.02. This bounds what is achieved, not the issue's target.
-        assert shapely.difference(t1, expected).area / expected.area <= 0.07
+        rows.append(
+            (
+                float(z_part),
+                shapely.intersection(t1, expected).area / expected.area,
+                shapely.difference(t1, expected).area / expected.area,
+                shapely.intersection(t0, rest).area / rest.area,
+                shapely.difference(t0, rest).area / rest.area,
+            )
+        )
+    return rows
+
+
+def _skin_slice(name, overrides=()):
+    part = load_input(name, overrides)
+    recipe = load_chemistry_recipe("carrico2019")
+    plan = plan_mask(part, load_mask_material("fep-mask"), recipe, "skin")
+    return part, slice_masked(part, load_material("xr-resin"), plan, load_printer("ipmc-printer"))
+
+
+def test_skin_mode_meets_the_issue_bounds_on_the_body():
+    part, result = _skin_slice("linear-actuator")
+    rows = _skin_bounds(part, result)
+    assert len(rows) == len(result.layers) == 60
+    _assert_issue_bounds(rows)
+    assert result.left_out is None
+
+
+def test_skin_mode_on_a_short_skin_is_over_by_its_bead_ends():
+    # The small actuator (1 mm high, shallower end blocks) needs a shorter front, so its skins
+    # are only 1 + 2 D long; a one-bead skin's two gap-fill ends poke 2 x 0.6 r^2 out of it
+    # (slicer/gapfill.py), a share 1.2 r^2 / (depth x length) of its area, over 0.02 for a
+    # skin shorter than ~3.75 mm. The other bounds hold; T1 stays within that share + 0.005.
+    part, result = _skin_slice("linear-actuator", SMALL)
+    plan = result.plan
+    length = plan.gaps[0].strip_width_mm
+    assert length < 3.75
+    ends = 1.2 * (plan.bead_mm / 2) ** 2 / (plan.skin_depth_mm * length)
+    for _, t1_in, t1_out, t0_in, t0_out in _skin_bounds(part, result):
+        assert t1_in >= 0.98 and t0_in >= 0.99 and t0_out <= 0.02
+        assert t1_out <= ends + 0.005
+
+
+def test_skin_mode_on_the_gripper():
+    # Above the tab both faces carry a skin (3.72 mm inside, 5.82 mm outside): every bound
+    # holds. Below it the only skin is the interior gap's, 3.72 x 0.25 mm, one gap-fill bead
+    # whose two round ends each poke 0.6 r^2 out of its square ends (slicer/gapfill.py): that
+    # alone is 2 x 0.6 x 0.125^2 = 0.019 mm^2, 2.0 % of the skin, so T1 outside reaches 0.022
+    # there (docs/masking.md), over the issue's 0.02; the other bounds hold.
+    part, result = _skin_slice("gripper")
+    rows = _skin_bounds(part, result)
+    above = [r for r in rows if r[0] > 2.2]
+    below = [r for r in rows if r[0] < 2.0]
+    assert len(above) > 30 and len(below) > 15
+    _assert_issue_bounds(above)
+    for _, t1_in, t1_out, t0_in, t0_out in below:
+        assert t1_in >= 0.98 and t0_in >= 0.99 and t0_out <= 0.02
+        assert t1_out <= 0.025
+    assert result.left_out is None
