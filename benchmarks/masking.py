@@ -38,7 +38,8 @@ from tests.masking import oracle  # noqa: E402  (the tests' oracle, independent 
 GROUPS = {
     "strips": "through-wall, layers with a strip",
     "lone": "through-wall, layers with only a lone gap's skin",
-    "skin": "skin mode",
+    "skin": "skin mode, layers with a gap on both faces",
+    "skin_lone": "skin mode, layers with only a lone gap's skin",
 }
 
 
@@ -49,14 +50,18 @@ def coverage(part, result) -> dict[str, dict[str, float]]:
     the mesh's gap faces). Through-wall plans give two groups of layers: ``strips`` (a strip
     through the wall, with any lone gap's skin) and ``lone`` (only skins of gaps with none
     across: the gripper's interior gap over its tab). A skin plan gives ``skin`` (the widened
-    skins). T0's region is the rest of the section.
+    skins; ``skin_lone`` for layers whose gaps have none across, the gripper below its tab).
+    T0's region is the rest of the section.
     """
     plan = result.plan
     rows: dict[str, list[tuple[float, float, float, float]]] = {}
     for layer in result.layers:
         z = layer.top_z_mm - 0.5 * layer.height_mm - result.offset_mm[2]
         if plan.mode == "skin":
-            group = "skin"
+            walls, _ = oracle.expected_strips(
+                part, z, result.offset_mm, layer.section, plan.bead_mm, plan.skin_depth_mm
+            )
+            group = "skin" if walls.area > 1e-6 else "skin_lone"
             exp = oracle.skin_strips(
                 part, z, result.offset_mm, layer.section, plan.front_mm, plan.skin_depth_mm
             )

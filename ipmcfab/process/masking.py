@@ -67,6 +67,8 @@ def plan_mask(
     depth = penetration_depth(part.mesh)
     front_mm = front_distance_um(depth.depth_mm * 1e3, recipe, temp) * 1e-3
     recipe_skin = (recipe.plating.pt_penetration_um + mask.masking.skin_margin_um) * 1e-3
+    # Printed at least one mask bead deep: a band thinner than a bead cannot be printed to the
+    # 2 % bound, and the deeper mask stays well inside the wall (docs/masking.md).
     skin = max(recipe_skin, bead_mm)
     widening = 0.0 if mode == "through-wall" else 2.0 * front_mm
     gaps = tuple(

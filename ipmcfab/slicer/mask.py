@@ -26,8 +26,13 @@ Two modes (``MaskPlan.mode``):
 The strip of one cut in one layer is built from the section's boundary within half a strip
 width of the cut (an arc of the face) and the matching arc on the wall's other face. Through
 the wall it is their convex hull when the two gaps are about as wide, else a T square to both
-faces (:func:`_through_wall`); in a skin it is the hull cut to the band within ``s`` of the
-faces. Only the piece touching the cut is kept.
+faces (:func:`_through_wall`); in a skin it is the gap's own arc taken ``s`` into the wall with
+square ends (a gap across the wall has its own skin). Only the piece touching the cut is kept.
+
+``s`` is max(Pt penetration + margin, one mask bead) (:func:`~ipmcfab.process.masking.plan_mask`):
+the recipe's 0.1 mm is what must stay free of Pt, but a band thinner than a bead cannot be
+printed to the issue's 2 % bound, and a deeper mask within the skin costs nothing electrically
+while an ionomer core remains (0.3 mm of the body's 0.8 mm wall, 0.13 mm of the gripper's).
 """
 
 from __future__ import annotations
