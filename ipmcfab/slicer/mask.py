@@ -26,8 +26,13 @@ Two modes (``MaskPlan.mode``):
 The strip of one cut in one layer is built from the section's boundary within half a strip
 width of the cut (an arc of the face) and the matching arc on the wall's other face. Through
 the wall it is their convex hull when the two gaps are about as wide, else a T square to both
-faces (:func:`_through_wall`); in a skin it is the hull cut to the band within ``s`` of the
-faces. Only the piece touching the cut is kept.
+faces (:func:`_through_wall`); in a skin it is the gap's own arc taken ``s`` into the wall with
+square ends (a gap across the wall has its own skin). Only the piece touching the cut is kept.
+
+``s`` is max(Pt penetration + margin, one mask bead) (:func:`~ipmcfab.process.masking.plan_mask`):
+the recipe's 0.1 mm is what must stay free of Pt, but a band thinner than a bead cannot be
+printed to the issue's 2 % bound, and a deeper mask within the skin costs nothing electrically
+while an ionomer core remains (0.3 mm of the body's 0.8 mm wall, 0.13 mm of the gripper's).
 """
 
 from __future__ import annotations
@@ -190,7 +195,13 @@ def strip_in_layer(
     # A gap with no gap across from it (the gripper's interior gap over its coupling tab)
     # separates the regions of its own face; a strip through whatever lies behind it would
     # only replace that part with mask: it gets a skin.
-    if mode == "skin" or not partner:
+    if mode == "skin":
+        # Each face's own skin: its arc taken the skin depth in, with square ends. The hull
+        # of this arc and the one across would slant the ends wherever the two gaps differ in
+        # width (the gripper's 3.72 over 5.82 mm skins); a gap across has its own skin.
+        region = shapely.intersection(near_arc.buffer(skin_depth_mm, cap_style="flat"), section)
+        anchor = Point(x0 + normal * min(0.5 * skin_depth_mm, 1e-2))
+    elif not partner:
         hull = shapely.convex_hull(shapely.union(near_arc, far_arc))
         band = skin_band if skin_band is not None else _skin_band(section, skin_depth_mm)
         region = shapely.intersection(hull, band)
