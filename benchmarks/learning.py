@@ -12,12 +12,14 @@ Parts (``--parts``, default all):
   with 10 restarts from 512 raw samples; d + 1 Sobol points first), scikit-optimize
   ``gp_minimize`` (gp_hedge, 10 random points) and bayesian-optimization (UCB, 5 random
   points), each with its defaults and without periodicity (none of them has it).
-- ``plant``: the simulated LBBL robot (``RobotPlant``: stiction, 10 % actuator scatter,
-  measurement noise; degradation off, ``--degradation`` turns it on), robot seed 0, optimiser
-  seeds 0..9, budget 20. The prior is the dynamics model with every body's alpha divided by
-  10 (the geometry's alpha is about 10x below the calibrated one). Score: evaluations until
-  the recommendation (observed gait with the best posterior mean) reaches 95 % of the fresh
-  plant's grid optimum, its noise-free speed.
+- ``plant``: the simulated LBBL robot (``RobotPlant``: stiction, the plant's default actuator
+  scatter (Table 1's spread), measurement noise; degradation off, ``--degradation`` turns it
+  on), the first 6 robot seeds whose fresh grid optimum is at least 1 cm/min (``--robots``,
+  ``--min-plant-speed``; ``--robot-seeds`` names them instead), optimiser seeds 0..9, budget
+  20. The prior is the dynamics model with every body's alpha divided by 10 (the geometry's
+  alpha is about 10x below the calibrated one). Score: evaluations until the recommendation
+  (observed gait with the best posterior mean) reaches 95 % of the fresh plant's grid optimum,
+  its noise-free speed. Each row per robot, then pooled over the robots.
 - ``suite``: the default against random search (median best after 30 evaluations, 10
   seeds) on periodic and non-periodic test functions, d = 1 to 6.
 - ``timing``: ``ask()`` with 100 observations of a periodic 4-D function.
@@ -58,6 +60,7 @@ from ipmcfab.learning import (  # noqa: E402
 from ipmcfab.learning.kernels import SquaredExponential  # noqa: E402
 from ipmcfab.learning.model_prior import (  # noqa: E402
     MODEL_PRIOR_RESIDUAL_VARIANCE,
+    PRIOR_SCATTER_FRAC,
     ModelSource,
     model_prior,
     prior_means,
@@ -283,112 +286,159 @@ def _prior_optimum_score(prior: Callable[[FloatArray], FloatArray], score: Calla
     return float(score(first[None])[0])
 
 
+#: The plant part's robot rule (``--robots``, ``--min-plant-speed``). assumption: a robot whose
+#: fresh grid optimum is below 1 cm/min (a third of the model's 3.02) does not crawl in any
+#: useful sense, and its 95 % level sits in the measurement noise (0.05 cm/min); with Table 1's
+#: spread about 8 of 20 robot seeds are such robots. The first 6 that crawl are used.
+PLANT_ROBOTS = 6
+MIN_PLANT_SPEED_CM_MIN = 1.0
+
+
+def _plant_options(degradation: bool, band_factor: float) -> PlantOptions:
+    defaults = PlantOptions()
+    return PlantOptions(
+        degradation=degradation, stiction_band_frac=defaults.stiction_band_frac * band_factor
+    )
+
+
+def plant_optimum(robot_seed: int, options: PlantOptions) -> Any:
+    """The fresh plant's grid optimum (30 deg grid, refined twice), noise-free."""
+    fresh = RobotPlant(load_robot("LBBL").model, options, seed=robot_seed)
+    objective = GaitObjective(lambda P: np.array([fresh.expected_speed(p) for p in P]), 3)
+    return grid_optimum(objective, step_deg=30.0, refine=2)
+
+
+def choose_robots(
+    n: int, min_speed: float, options: PlantOptions, max_seed: int = 100
+) -> tuple[list[tuple[int, Any]], list[tuple[int, float]]]:
+    """The first ``n`` robot seeds (0, 1, ...) whose fresh grid optimum is at least
+    ``min_speed`` cm/min, with their optima, and the seeds skipped on the way (with theirs)."""
+    chosen: list[tuple[int, Any]] = []
+    skipped: list[tuple[int, float]] = []
+    for seed in range(max_seed):
+        if len(chosen) == n:
+            break
+        optimum = plant_optimum(seed, options)
+        if optimum.speed_cm_min >= min_speed:
+            chosen.append((seed, optimum))
+        else:
+            skipped.append((seed, optimum.speed_cm_min))
+    return chosen, skipped
+
+
+def _spread_name(spread: float | None) -> str:
+    return "Table 1's spread" if spread is None else f"a {spread:.0%} band"
+
+
 def plant_table(
     seeds: int,
     budget: int,
-    degradation: bool,
+    options: PlantOptions,
     robot_seed: int = 0,
-    band_factor: float = 1.0,
     only: tuple[str, ...] = (),
-) -> None:
+    optimum: Any = None,
+) -> dict[str, list[int | None]]:
+    """One robot's table; returns each row's evaluations to 95 % (None: not reached)."""
     robot = load_robot("LBBL")
     defaults = PlantOptions()  # the stated bands the priors may know: the plant's defaults
-    options = PlantOptions(
-        degradation=degradation, stiction_band_frac=defaults.stiction_band_frac * band_factor
-    )
     fresh = RobotPlant(robot.model, options, seed=robot_seed)
 
     # The drive is the plant's default in every call: the paper's 3 V, 0.05 Hz, 60 s trials.
     def score(X: FloatArray) -> FloatArray:
         return np.array([fresh.expected_speed(p) for p in full_phases(X)])
 
-    fresh_objective = GaitObjective(lambda P: np.array([fresh.expected_speed(p) for p in P]), 3)
     start = time.perf_counter()
-    optimum = grid_optimum(fresh_objective, step_deg=30.0, refine=2)
+    if optimum is None:
+        optimum = plant_optimum(robot_seed, options)
     level = 0.95 * optimum.speed_cm_min
     right = model_objective(robot).true_speed
     wrong_model = robot.model.with_alpha(robot.model.alpha_n_per_c / 10.0)
     wrong = model_objective(dataclasses.replace(robot, model=wrong_model)).true_speed
-    # Diagnosis: where each model's best gait lands on the plant.
-    scattered = RobotPlant(robot.model, options, seed=robot_seed).current_model  # oracle only
-    oracle = model_objective(dataclasses.replace(robot, model=scattered))
-    nominal_stiction = RobotPlant(
-        robot.model, options.model_copy(update={"scatter_frac": 0.0}), seed=robot_seed
-    )
-    stiction_objective = GaitObjective(
-        lambda P: np.array([nominal_stiction.expected_speed(p) for p in P]), 3
-    )
-    at = {
-        "the model's best gait": grid_optimum(model_objective(robot)).phases_deg,
-        "the best gait of the model with the plant's own scatter (oracle), no stiction": (
-            grid_optimum(oracle).phases_deg
-        ),
-        "the best gait of the nominal model with stiction": grid_optimum(
-            stiction_objective, step_deg=30.0, refine=2
-        ).phases_deg,
-    }
     print(
         f"\n## Plant (LBBL, robot seed {robot_seed}, stiction band "
         f"{options.stiction_band_frac:g}, scatter "
-        f"{'Table 1' if defaults.scatter_frac is None else f'{defaults.scatter_frac:g}'}, noise "
-        f"{defaults.speed_noise_cm_min:g} cm/min, degradation {'on' if degradation else 'off'}): "
+        f"{'Table 1' if options.scatter_frac is None else f'{options.scatter_frac:g}'}, noise "
+        f"{options.speed_noise_cm_min:g} cm/min, degradation "
+        f"{'on' if options.degradation else 'off'}): "
         f"fresh grid optimum {optimum.speed_cm_min:.4f} cm/min at "
         f"{np.round(optimum.phases_deg, 1).tolist()} deg "
         f"({time.perf_counter() - start:.0f} s); {seeds} optimiser seeds, budget {budget}\n"
     )
-    for name, gait in at.items():
-        value = float(score(gait[None])[0])
-        print(
-            f"- {name}, {np.round(gait, 1).tolist()} deg, scores {value:.3f} cm/min on the "
-            f"plant ({value / optimum.speed_cm_min:.0%})"
-        )
-    band, spread = defaults.stiction_band_frac, defaults.scatter_frac
-    stiction = {
-        "stiction": ModelSource(wrong_model, stiction_band_frac=band, scatter_frac=0.0),
-        "band-averaged": ModelSource(wrong_model, stiction_band_frac=band, scatter_frac=spread),
+    band = defaults.stiction_band_frac
+    sources = {
+        "nominal": ModelSource(wrong_model, stiction_band_frac=band, scatter_frac=0.0),
+        "table1": ModelSource(wrong_model, stiction_band_frac=band, scatter_frac=None),
+        "band10": ModelSource(wrong_model, stiction_band_frac=band, scatter_frac=0.1),
         "half band": ModelSource(wrong_model, stiction_band_frac=band / 2, scatter_frac=0.0),
-        "right alpha": ModelSource(robot.model, stiction_band_frac=band, scatter_frac=spread),
+        "right alpha": ModelSource(
+            robot.model, stiction_band_frac=band, scatter_frac=PRIOR_SCATTER_FRAC
+        ),
     }
-    priors: dict[str, Callable[[FloatArray], FloatArray]] = {}
-    for key, source in stiction.items():
-        t0, c0 = time.perf_counter(), time.process_time()
-        priors[key] = model_prior(source).mean
-        print(
-            f"- prior '{key}': built in {time.perf_counter() - t0:.1f} s wall, "
-            f"{time.process_time() - c0:.1f} s CPU ({source.n_gaits} simulated gaits); its "
-            f"first trial scores {_prior_optimum_score(priors[key], score):.3f} cm/min on the plant"
-        )
-    family = prior_means(
-        dataclasses.replace(stiction["band-averaged"], band_factors=(1.0, 0.5, 1.5))
-    )
+    default_key = "table1" if PRIOR_SCATTER_FRAC is None else "band10"
+
+    def prior(key: str) -> Callable[[], Any]:
+        def build() -> Any:
+            t0, c0 = time.perf_counter(), time.process_time()
+            mean = model_prior(sources[key]).mean
+            first = _prior_optimum_score(mean, score)
+            print(
+                f"- prior '{key}': built in {time.perf_counter() - t0:.1f} s wall, "
+                f"{time.process_time() - c0:.1f} s CPU ({sources[key].n_gaits} simulated gaits,"
+                f" cached across robots); its first trial scores "
+                f"{first:.3f} cm/min on the plant ({first / optimum.speed_cm_min:.0%})",
+                flush=True,
+            )
+            return mean
+
+        return build
+
+    def family() -> Any:
+        return prior_means(dataclasses.replace(sources[default_key], band_factors=(1.0, 0.5, 1.5)))
+
+    rv = MODEL_PRIOR_RESIDUAL_VARIANCE
+    mark = {k: " (default)" if k == default_key else "" for k in ("table1", "band10")}
     rows: dict[str, dict[str, Any]] = {
         "uniform prior (default bo)": {},
         "plain residual, viscous model, alpha / 10 (paper Alg. 2)": {
-            "prior_mean": wrong,
+            "prior_mean": lambda: wrong,
             "prior_scale": "fixed",
         },
-        "learned a m + b, viscous model, alpha / 10 (before)": {"prior_mean": wrong},
-        "learned a m + b, viscous model, right alpha": {"prior_mean": right},
-        "model with stiction, nominal parameters, alpha / 10": {"prior_mean": priors["stiction"]},
-        "  the same with half the stiction band": {"prior_mean": priors["half band"]},
-        "model with stiction over the scatter band, alpha / 10 (default)": {
-            "prior_mean": priors["band-averaged"],
-            "residual_variance": MODEL_PRIOR_RESIDUAL_VARIANCE,
+        "learned a m + b, viscous model, alpha / 10 (before)": {"prior_mean": lambda: wrong},
+        "learned a m + b, viscous model, right alpha": {"prior_mean": lambda: right},
+        "model with stiction, nominal parameters, alpha / 10": {"prior_mean": prior("nominal")},
+        "  the same with half the stiction band": {"prior_mean": prior("half band")},
+        f"model with stiction over Table 1's spread, alpha / 10, 0.5{mark['table1']}": {
+            "prior_mean": prior("table1"),
+            "residual_variance": rv,
         },
-        "  the same, residual variance 0.1 (the optimiser's default)": {
-            "prior_mean": priors["band-averaged"]
+        f"model with stiction over a 10 % band, alpha / 10, 0.5{mark['band10']}": {
+            "prior_mean": prior("band10"),
+            "residual_variance": rv,
         },
-        "  the same at 0.1, right alpha": {"prior_mean": priors["right alpha"]},
-        "  the same at 0.1, family of bands x1, x0.5, x1.5 (MAP choice)": {"prior_mean": family},
-        "  the same at 0.1 or the nominal parameters (MAP choice)": {
-            "prior_mean": [priors["band-averaged"], priors["stiction"]]
+        "model with stiction, nominal parameters, alpha / 10, 0.5": {
+            "prior_mean": prior("nominal"),
+            "residual_variance": rv,
+        },
+        "  Table 1's spread at 0.1 (the optimiser's default)": {"prior_mean": prior("table1")},
+        "  a 10 % band at 0.1 (the optimiser's default)": {"prior_mean": prior("band10")},
+        "  the default's spread, 0.5, right alpha": {
+            "prior_mean": prior("right alpha"),
+            "residual_variance": rv,
+        },
+        "  the default's spread, 0.5, family of bands x1, x0.5, x1.5 (MAP choice)": {
+            "prior_mean": family,
+            "residual_variance": rv,
         },
     }
     print("\n| prior | evals to 95 %: median | IQR | reached | s/ask (CPU) |")
     print("|---|---:|---|---:|---:|")
-    for name, kw in rows.items():
+    results: dict[str, list[int | None]] = {}
+    for name, lazy in rows.items():
         if only and not any(part in name for part in only):
             continue
+        kw = dict(lazy)
+        if "prior_mean" in kw:
+            kw["prior_mean"] = kw["prior_mean"]()
         reach: list[int | None] = []
         cpu: list[float] = []
         for seed in range(seeds):
@@ -404,10 +454,33 @@ def plant_table(
                     hit = i + 1
                     break
             reach.append(hit)
+        results[name.strip()] = reach
         med, iqr, n = _summary(reach, budget)
         print(
             f"| {name.strip()} | {med} | {iqr} | {n}/{seeds} | {np.median(cpu):.3f} |", flush=True
         )
+    return results
+
+
+def pooled_table(per_robot: dict[int, dict[str, list[int | None]]], budget: int) -> None:
+    """Each row's figures per robot and pooled over the robots' runs."""
+    robots = list(per_robot)
+    names = [n for n in next(iter(per_robot.values())) if all(n in r for r in per_robot.values())]
+    print(f"\n## Plant, robots {robots}: median evaluations to 95 %, reached (pooled last)\n")
+    print(
+        "| prior | "
+        + " | ".join(f"robot {r}" for r in robots)
+        + " | pooled: median | IQR | reached |"
+    )
+    print("|---|" + "---|" * len(robots) + "---:|---|---:|")
+    for name in names:
+        cells = []
+        for r in robots:
+            med, _, n = _summary(per_robot[r][name], budget)
+            cells.append(f"{med}, {n}/{len(per_robot[r][name])}")
+        pooled = [x for r in robots for x in per_robot[r][name]]
+        med, iqr, n = _summary(pooled, budget)
+        print(f"| {name} | " + " | ".join(cells) + f" | {med} | {iqr} | {n}/{len(pooled)} |")
 
 
 def suite_table(seeds: int, budget: int) -> None:
@@ -476,7 +549,21 @@ def main() -> None:
         "--plant-rows", default="", help="comma-separated parts of the plant rows' names to run"
     )
     parser.add_argument(
-        "--robot-seeds", default="0", help="comma-separated robots (scatter draws) of part plant"
+        "--robot-seeds",
+        default="",
+        help="comma-separated robots (scatter draws) of part plant; default: the rule below",
+    )
+    parser.add_argument(
+        "--robots",
+        type=int,
+        default=PLANT_ROBOTS,
+        help="part plant: the first N robot seeds whose fresh optimum is --min-plant-speed",
+    )
+    parser.add_argument(
+        "--min-plant-speed",
+        type=float,
+        default=MIN_PLANT_SPEED_CM_MIN,
+        help="part plant: a robot is used if its fresh grid optimum is at least this (cm/min)",
     )
     args = parser.parse_args()
     parts = {p.strip() for p in args.parts.split(",")}
@@ -487,15 +574,28 @@ def main() -> None:
     if "lblbl" in parts:
         gait_table("LBLBL", args.seeds, args.evals)
     if "plant" in parts:
-        for robot_seed in (int(r) for r in args.robot_seeds.split(",")):
-            plant_table(
-                args.seeds,
-                args.plant_evals,
-                args.degradation,
-                robot_seed,
-                args.plant_band,
-                tuple(r for r in args.plant_rows.split(",") if r),
+        options = _plant_options(args.degradation, args.plant_band)
+        if args.robot_seeds:
+            chosen = [(int(r), None) for r in args.robot_seeds.split(",")]
+        else:
+            t0 = time.perf_counter()
+            chosen, skipped = choose_robots(args.robots, args.min_plant_speed, options)
+            print(
+                f"\nplant robots: the first {args.robots} robot seeds whose fresh grid optimum is "
+                f">= {args.min_plant_speed:g} cm/min: {[s for s, _ in chosen]} "
+                f"({', '.join(f'{s}: {o.speed_cm_min:.3f}' for s, o in chosen)} cm/min); "
+                f"skipped {len(skipped)} that do not crawl: "
+                f"{', '.join(f'{s} ({v:.3f})' for s, v in skipped) or 'none'} "
+                f"({time.perf_counter() - t0:.0f} s)",
+                flush=True,
             )
+        only = tuple(r for r in args.plant_rows.split(",") if r)
+        per_robot = {
+            seed: plant_table(args.seeds, args.plant_evals, options, seed, only, optimum)
+            for seed, optimum in chosen
+        }
+        if len(per_robot) > 1:
+            pooled_table(per_robot, args.plant_evals)
     if "suite" in parts:
         suite_table(args.seeds, 30)
     if "timing" in parts:
