@@ -40,6 +40,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import argparse  # noqa: E402
 import dataclasses  # noqa: E402
+import functools  # noqa: E402
 import importlib.util  # noqa: E402
 import time  # noqa: E402
 import warnings  # noqa: E402
@@ -330,6 +331,22 @@ def _spread_name(spread: float | None) -> str:
     return "Table 1's spread" if spread is None else f"a {spread:.0%} band"
 
 
+@functools.cache
+def _prior_sources() -> dict[str, ModelSource]:
+    """The priors' sources, made once so that ``model_prior``'s cache serves every robot. They
+    know only the nominal model (alpha / 10 but for one) and the plant's default bands."""
+    model = load_robot("LBBL").model
+    wrong_model = model.with_alpha(model.alpha_n_per_c / 10.0)
+    band = PlantOptions().stiction_band_frac
+    return {
+        "nominal": ModelSource(wrong_model, stiction_band_frac=band, scatter_frac=0.0),
+        "table1": ModelSource(wrong_model, stiction_band_frac=band, scatter_frac=None),
+        "band10": ModelSource(wrong_model, stiction_band_frac=band, scatter_frac=0.1),
+        "half band": ModelSource(wrong_model, stiction_band_frac=band / 2, scatter_frac=0.0),
+        "right alpha": ModelSource(model, stiction_band_frac=band, scatter_frac=PRIOR_SCATTER_FRAC),
+    }
+
+
 def plant_table(
     seeds: int,
     budget: int,
@@ -340,7 +357,6 @@ def plant_table(
 ) -> dict[str, list[int | None]]:
     """One robot's table; returns each row's evaluations to 95 % (None: not reached)."""
     robot = load_robot("LBBL")
-    defaults = PlantOptions()  # the stated bands the priors may know: the plant's defaults
     fresh = RobotPlant(robot.model, options, seed=robot_seed)
 
     # The drive is the plant's default in every call: the paper's 3 V, 0.05 Hz, 60 s trials.
@@ -364,16 +380,7 @@ def plant_table(
         f"{np.round(optimum.phases_deg, 1).tolist()} deg "
         f"({time.perf_counter() - start:.0f} s); {seeds} optimiser seeds, budget {budget}\n"
     )
-    band = defaults.stiction_band_frac
-    sources = {
-        "nominal": ModelSource(wrong_model, stiction_band_frac=band, scatter_frac=0.0),
-        "table1": ModelSource(wrong_model, stiction_band_frac=band, scatter_frac=None),
-        "band10": ModelSource(wrong_model, stiction_band_frac=band, scatter_frac=0.1),
-        "half band": ModelSource(wrong_model, stiction_band_frac=band / 2, scatter_frac=0.0),
-        "right alpha": ModelSource(
-            robot.model, stiction_band_frac=band, scatter_frac=PRIOR_SCATTER_FRAC
-        ),
-    }
+    sources = _prior_sources()
     default_key = "table1" if PRIOR_SCATTER_FRAC is None else "band10"
 
     def prior(key: str) -> Callable[[], Any]:
@@ -384,7 +391,7 @@ def plant_table(
             print(
                 f"- prior '{key}': built in {time.perf_counter() - t0:.1f} s wall, "
                 f"{time.process_time() - c0:.1f} s CPU ({sources[key].n_gaits} simulated gaits,"
-                f" cached across robots); its first trial scores "
+                f" cached per source); its first trial scores "
                 f"{first:.3f} cm/min on the plant ({first / optimum.speed_cm_min:.0%})",
                 flush=True,
             )

@@ -4,20 +4,24 @@ The dynamics model's own speed is a poor prior for the robot, and not only by a 
 simulated plant (``dynamics.RobotPlant``, robot seed 0) the model's best gait scores 51 % of the
 plant's best, and a model that knew the plant's actuator scatter exactly but not its stiction
 would still score 52 %; the model with stiction and nominal parameters scores 76 %
-(``benchmarks/learning.py``, part plant). What moves the best gait is the legs' stiction, which
+(``benchmarks/learning.py``, part plant, on the earlier plant with a 10 % scatter). What moves the best gait is the legs' stiction, which
 the viscous model lacks, and the best gaits sit beside stick-slip cliffs, so the model's speed
 must be used smoothed, not point by point.
 
 :func:`model_prior` therefore simulates the robot's model **with stiction** (the dynamics
 package's stiction law and its calibrated band, ``PlantOptions``' default; degradation and
-noise off) on a Sobol design of gaits, each on its own draw of the actuator parameters from the
-stated log-normal scatter band (by default; the GP's noise term absorbs the draws, so its mean
+noise off) on a Sobol design of gaits, each on its own draw of the actuator parameters from a
+log-normal scatter band (by default 10 % on every parameter, :data:`PRIOR_SCATTER_FRAC`,
+narrower than the plant's Table 1 spread; the GP's noise term absorbs the draws, so its mean
 is the speed expected over the band), and fits a GP to the results
 (:func:`~ipmcfab.learning.transfer.fit_simulation_prior`): its posterior mean is a smooth
 prior mean ``m(x)`` that the optimiser then uses as ``a m(x) + b`` with ``a`` and ``b``
 learned (so a model whose alpha is off by 10x, which scales every speed by 0.1 with stiction
 as with the viscous model, is as good a prior). The prior never sees the robot it is used on:
 only the nominal model, the stated bands and the drive.
+
+Building a prior costs about 8-10 s of CPU (3 s simulating 512 gaits with stiction, the rest
+fitting), once per source (cached).
 """
 
 from __future__ import annotations
@@ -63,11 +67,17 @@ MODEL_PRIOR_RESIDUAL_VARIANCE = 0.5
 #: The stiction bands a model prior chooses among, as factors of the calibrated band.
 #: assumption: measured in benchmarks/learning.py (part plant).
 PRIOR_BAND_FACTORS: tuple[float, ...] = (1.0,)
-#: Log-normal spread of the actuator parameters the prior averages over: the dynamics
-#: package's stated scatter between nominally identical actuators (``PlantOptions``' default).
-#: Averaging over it measured better on the plant than the nominal parameters alone (robots
-#: 0, 3, 4, 5 of benchmarks/learning.py, part plant).
-PRIOR_SCATTER_FRAC = PlantOptions().scatter_frac
+#: Log-normal spread of the actuator parameters the prior averages over. assumption, chosen on
+#: benchmarks/learning.py part plant (the plant with Table 1's spread, its first 6 robots that
+#: crawl, 0, 3, 4, 5, 7, 8; alpha / 10; rule fixed before the last two robots ran: the lower
+#: pooled median evaluations to 95 %, runs that never reach it counted as 21): a 10 % band on
+#: every parameter, pooled median 1 [IQR 1, 1], 50/60 reached within 20, against Table 1's
+#: own spread (the plant's, ``PlantOptions().scatter_frac`` None) at 4.5 [3, 11], 60/60.
+#: Averaging over Table 1's much wider spread blurs the stiction cliffs the best gaits sit
+#: beside, so its first trial scores 71-78 % where the 10 % band's scores 98 % (robots 0, 3);
+#: the price is robot 3, where the 10 % band's prior never reaches 95 % in 20 trials (0/10)
+#: and Table 1's does at 13 (10/10).
+PRIOR_SCATTER_FRAC: float | None = 0.1
 
 
 @dataclass(frozen=True, eq=False)
