@@ -1,12 +1,12 @@
 """A model prior that survives a wrong model: the robot's model with stiction, as a GP's mean.
 
 The dynamics model's own speed is a poor prior for the robot, and not only by a factor: on the
-simulated plant (``dynamics.RobotPlant``, robot seed 0) the model's best gait scores 51 % of the
-plant's best, and a model that knew the plant's actuator scatter exactly but not its stiction
-would still score 52 %; the model with stiction and nominal parameters scores 76 %
-(``benchmarks/learning.py``, part plant, on the earlier plant with a 10 % scatter). What moves the best gait is the legs' stiction, which
-the viscous model lacks, and the best gaits sit beside stick-slip cliffs, so the model's speed
-must be used smoothed, not point by point.
+simulated plant (``dynamics.RobotPlant``, robot seed 0, the earlier plant with a 10 % scatter)
+the model's best gait scores 51 % of the plant's best, and a model that knew the plant's
+actuator scatter exactly but not its stiction would still score 52 %; the model with stiction
+and nominal parameters scores 76 % (``benchmarks/learning.py``, part plant). What moves the
+best gait is the legs' stiction, which the viscous model lacks, and the best gaits sit beside
+stick-slip cliffs, so the model's speed must be used smoothed, not point by point.
 
 :func:`model_prior` therefore simulates the robot's model **with stiction** (the dynamics
 package's stiction law and its calibrated band, ``PlantOptions``' default; degradation and
