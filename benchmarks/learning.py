@@ -290,7 +290,8 @@ def _prior_optimum_score(prior: Callable[[FloatArray], FloatArray], score: Calla
 #: The plant part's robot rule (``--robots``, ``--min-plant-speed``). assumption: a robot whose
 #: fresh grid optimum is below 1 cm/min (a third of the model's 3.02) does not crawl in any
 #: useful sense, and its 95 % level sits in the measurement noise (0.05 cm/min); with Table 1's
-#: spread about 8 of 20 robot seeds are such robots. The first 6 that crawl are used.
+#: spread, seeds 1, 2 and 6 of the first 9 are such robots (best gaits 0.003, -0.051, -0.032).
+#: The first 6 that crawl are used (0, 3, 4, 5, 7, 8).
 PLANT_ROBOTS = 6
 MIN_PLANT_SPEED_CM_MIN = 1.0
 
