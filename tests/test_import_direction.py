@@ -25,7 +25,7 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "ipmcfab"
 
-SHARED = {"errors", "specs", "io", "resources", "progress", "tables", "parameters"}
+SHARED = {"errors", "specs", "io", "resources", "progress", "tables", "parameters", "lazy"}
 
 #: For each subpackage, the ipmcfab subpackages it may import (besides itself and SHARED).
 ALLOWED: dict[str, set[str]] = {

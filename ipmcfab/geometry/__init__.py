@@ -18,6 +18,8 @@ import types
 from importlib import import_module
 from typing import TYPE_CHECKING, Any
 
+from ipmcfab.lazy import lazy_names
+
 if TYPE_CHECKING:
     from ipmcfab.geometry.actuator import ACTUATOR_POLARITY, linear_actuator
     from ipmcfab.geometry.assembly import Assembly, assemble_robot, check_fit
@@ -63,13 +65,7 @@ _HOME = {
 }
 
 
-def __getattr__(name: str) -> Any:
-    home = _HOME.get(name)
-    if home is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(import_module(f"ipmcfab.geometry.{home}"), name)
-    globals()[name] = value
-    return value
+__getattr__ = lazy_names(__name__, _HOME)
 
 
 class _Package(types.ModuleType):

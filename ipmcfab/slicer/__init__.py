@@ -11,8 +11,9 @@ manifold3d and the settings models.
 
 from __future__ import annotations
 
-from importlib import import_module
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from ipmcfab.lazy import lazy_names
 
 if TYPE_CHECKING:
     from ipmcfab.slicer.analysis import GcodeInfo, Moves, analyze_gcode, parse_moves
@@ -52,13 +53,7 @@ _HOME = {
 }
 
 
-def __getattr__(name: str) -> Any:
-    home = _HOME.get(name)
-    if home is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(import_module(f"ipmcfab.slicer.{home}"), name)
-    globals()[name] = value
-    return value
+__getattr__ = lazy_names(__name__, _HOME)
 
 
 __all__ = [

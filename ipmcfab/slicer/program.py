@@ -25,6 +25,7 @@ from ipmcfab.slicer.settings import SliceSettings
 from ipmcfab.slicer.writer import GcodeWriter
 from ipmcfab.specs.materials import Material
 from ipmcfab.specs.printer import Printer
+from ipmcfab.specs.printing import PrintProperties
 
 __all__ = ["ProgramOutput", "write_program", "prime_line_mm", "Z_SPEED_MM_S", "RETRACT_MIN_MM"]
 
@@ -156,6 +157,23 @@ def _header(
             nozzle_overshoot_c=p.nozzle_temp_c + 15, bed_overshoot_c=p.bed_temp_c + 10
         )
     )
+    write_settings_comments(w, s, printer, p, n_layers)
+    if lost is not None:
+        w.comment(f" warning: {lost.warning(part)}")
+        for key, text in lost.header():
+            w.comment(f" {key} = {text}")
+
+
+def write_settings_comments(
+    w: GcodeWriter,
+    s: SliceSettings,
+    printer: Printer,
+    p: PrintProperties,
+    n_layers: int,
+    extra: tuple[tuple[str, float], ...] = (),
+) -> None:
+    """The header's ``; key = value`` lines (the settings and limits gcode-info reads back);
+    ``p`` is the T0 material's printing properties, ``extra`` lines follow them."""
     for key, value in (
         ("layer_height_mm", s.layer_height_mm),
         ("first_layer_height_mm", s.first_layer_mm()),
@@ -166,12 +184,9 @@ def _header(
         ("extrusion_multiplier", p.extrusion_multiplier),
         ("max_volumetric_flow_mm3_s", p.max_volumetric_flow_mm3_s),
         ("max_filament_feed_mm_s", p.max_filament_feed_mm_s),
+        *extra,
     ):
         w.comment(f" {key} = {value:g}")
-    if lost is not None:
-        w.comment(f" warning: {lost.warning(part)}")
-        for key, text in lost.header():
-            w.comment(f" {key} = {text}")
 
 
 def write_program(

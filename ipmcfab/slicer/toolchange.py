@@ -27,7 +27,13 @@ from ipmcfab.slicer.dialects import dialect
 from ipmcfab.slicer.leftout import LeftOut
 from ipmcfab.slicer.mask import MaskPlan
 from ipmcfab.slicer.paths import ExtrusionPath, LayerPaths
-from ipmcfab.slicer.program import END_LIFT_MM, Z_SPEED_MM_S, _Emitter, prime_line_mm
+from ipmcfab.slicer.program import (
+    END_LIFT_MM,
+    Z_SPEED_MM_S,
+    _Emitter,
+    prime_line_mm,
+    write_settings_comments,
+)
 from ipmcfab.slicer.settings import SliceSettings
 from ipmcfab.slicer.writer import GcodeWriter
 from ipmcfab.specs.mask import MaskProperties
@@ -92,19 +98,9 @@ def _header(
         + " mm wide"
         + (f", skin {plan.skin_depth_mm:.3g} mm deep" if plan.mode == "skin" else "")
     )
-    for key, value in (
-        ("layer_height_mm", s.layer_height_mm),
-        ("first_layer_height_mm", s.first_layer_mm()),
-        ("extrusion_width_mm", s.width_mm(printer.nozzle_diameter_mm)),
-        ("layers", n_layers),
-        ("filament_diameter_mm", printer.filament_diameter_mm),
-        ("density_g_cm3", p0.density_g_cm3),
-        ("extrusion_multiplier", p0.extrusion_multiplier),
-        ("max_volumetric_flow_mm3_s", p0.max_volumetric_flow_mm3_s),
-        ("max_filament_feed_mm_s", p0.max_filament_feed_mm_s),
-        ("heat_rate_c_per_s", m.heat_rate_c_per_s),
-    ):
-        w.comment(f" {key} = {value:g}")
+    write_settings_comments(
+        w, s, printer, p0, n_layers, (("heat_rate_c_per_s", m.heat_rate_c_per_s),)
+    )
     w.comment(f" tool_density_g_cm3 = 0:{p0.density_g_cm3:g},1:{p1.density_g_cm3:g}")
     if lost is not None:
         w.comment(f" warning: {lost.warning(part)}")

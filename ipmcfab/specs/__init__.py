@@ -8,8 +8,9 @@ material and printer models, not the robot's or the shapes'.
 
 from __future__ import annotations
 
-from importlib import import_module
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from ipmcfab.lazy import lazy_names
 
 if TYPE_CHECKING:
     from ipmcfab.specs.base import Provenanced, Spec, apply_overrides, load_spec, load_toml
@@ -34,13 +35,7 @@ _HOME = {
 }
 
 
-def __getattr__(name: str) -> Any:
-    home = _HOME.get(name)
-    if home is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(import_module(f"ipmcfab.specs.{home}"), name)
-    globals()[name] = value
-    return value
+__getattr__ = lazy_names(__name__, _HOME)
 
 
 __all__ = [
