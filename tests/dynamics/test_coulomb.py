@@ -13,7 +13,7 @@ from ipmcfab.dynamics.electrical import (
     saturation,
 )
 from ipmcfab.dynamics.fast import fast_speeds
-from ipmcfab.dynamics.reference import reference_rhs, simulate_reference
+from ipmcfab.dynamics.reference import simulate_reference
 
 
 def test_lever_rule_shares_the_weight_between_the_legs() -> None:
@@ -50,25 +50,6 @@ def test_friction_force_is_viscous_far_inside_its_bound_and_bounded_beyond() -> 
     assert bound[0] > bound[1]  # the closed gripper adds its grip to its weight
     viscous = model.with_friction_coefficient(np.inf)
     np.testing.assert_allclose(leg_friction_force(viscous, q, np.array([1e3, 1e3]), amp), -c * 1e3)
-
-
-def test_jacobian_matches_finite_differences_while_the_bound_bites() -> None:
-    model = model_for_robot("LBLBL").with_friction_coefficient(1e-3)
-    rhs = reference_rhs(model, np.array([0, 30, 270, 0, 110.0]), 3.0, 0.05)
-    rng = np.random.default_rng(1)
-    n = model.n_nodes
-    # momenta ~ m v with v ~ 1 cm/s: the legs' viscous forces exceed mu N, so tanh saturates
-    y = np.concatenate(
-        [rng.normal(0, 1e-5, n), rng.normal(0, 1e-3, n), rng.normal(0, 0.02, model.n_actuators)]
-    )
-    jac = rhs.jacobian(3.0, y)
-    scale = np.abs(y) * 1e-6 + 1e-12
-    numeric = np.empty_like(jac)
-    for j in range(y.size):
-        step = np.zeros_like(y)
-        step[j] = scale[j]
-        numeric[:, j] = (rhs(3.0, y + step) - rhs(3.0, y - step)) / (2 * scale[j])
-    np.testing.assert_allclose(jac, numeric, rtol=1e-5, atol=1e-6 * np.abs(jac).max())
 
 
 @pytest.mark.parametrize("mu", [1e-3, 3e-5])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from scipy.linalg import expm
 
 from ipmcfab.dynamics.chain import model_for_robot
@@ -10,13 +11,29 @@ from ipmcfab.dynamics.reference import reference_rhs, simulate_reference
 from ipmcfab.dynamics.statespace import eq6_matrices
 
 
-def test_jacobian_matches_finite_differences() -> None:
+@pytest.mark.parametrize(
+    ("mu", "momentum_sd", "seed"),
+    [
+        (None, 1e-6, 0),  # the default friction coefficient
+        # momenta ~ m v with v ~ 1 cm/s: the legs' viscous forces exceed mu N, tanh saturates
+        (1e-3, 1e-5, 1),
+    ],
+)
+def test_jacobian_matches_finite_differences(
+    mu: float | None, momentum_sd: float, seed: int
+) -> None:
     model = model_for_robot("LBLBL")
+    if mu is not None:
+        model = model.with_friction_coefficient(mu)
     rhs = reference_rhs(model, np.array([0, 30, 270, 0, 110.0]), 3.0, 0.05)
-    rng = np.random.default_rng(0)
+    rng = np.random.default_rng(seed)
     n = model.n_nodes
     y = np.concatenate(
-        [rng.normal(0, 1e-6, n), rng.normal(0, 1e-3, n), rng.normal(0, 0.02, model.n_actuators)]
+        [
+            rng.normal(0, momentum_sd, n),
+            rng.normal(0, 1e-3, n),
+            rng.normal(0, 0.02, model.n_actuators),
+        ]
     )
     jac = rhs.jacobian(3.0, y)
     scale = np.abs(y) * 1e-6 + 1e-12
