@@ -60,13 +60,29 @@ def drive_from_options(
         raise SpecError(str(exc).replace("duration_s", duration_flag)) from None
 
 
+def _paper_gait(chain: str) -> list[float]:
+    """The paper's optimised gait of ``chain`` (Table 2), the default of ``simulate``."""
+    from ipmcfab.dynamics import PAPER_LBBL_PHASES_DEG, PAPER_LBLBL_PHASES_DEG
+
+    gaits = {"LBBL": PAPER_LBBL_PHASES_DEG, "LBLBL": PAPER_LBLBL_PHASES_DEG}
+    if chain not in gaits:
+        raise SpecError(
+            f"--phases is needed for a {chain} robot: the paper's Table 2 gives gaits for LBBL "
+            "and LBLBL only"
+        )
+    return list(gaits[chain])
+
+
 @app.command()
 def simulate(
     robot: str = typer.Argument(
         ..., metavar="ROBOT", help="Robot spec file, robot preset name, or a chain such as LBBL."
     ),
-    phases_deg: str = typer.Option(
-        ..., "--phases", help="Phase of each actuator (deg): bodies rear->front, then legs."
+    phases_deg: str | None = typer.Option(
+        None,
+        "--phases",
+        help="Phase of each actuator (deg): bodies rear->front, then legs; default the paper's "
+        "Table 2 gait (LBBL, LBLBL).",
     ),
     duration_s: float | None = typer.Option(
         None, "--duration-s", help="Run length (s); default 60, at most 3600."
@@ -110,15 +126,18 @@ def simulate(
 
     if method not in ("fast", "reference"):
         raise SpecError(f"--method must be 'fast' or 'reference', got {method!r}")
-    phase_list = _numbers(phases_deg, "--phases")
+    loaded = load_robot(robot, calibration=calibration)
+    model = loaded.model
+    if phases_deg is None:
+        phase_list = _paper_gait(model.chain)
+    else:
+        phase_list = _numbers(phases_deg, "--phases")
     amplitudes = None if amplitude_v is None else _numbers(amplitude_v, "--amplitude-v")
     drive = drive_from_options(
         amplitudes[0] if amplitudes is not None and len(amplitudes) == 1 else amplitudes,
         frequency_hz,
         duration_s,
     )
-    loaded = load_robot(robot, calibration=calibration)
-    model = loaded.model
     speed_band = None
     if band:
         from ipmcfab.dynamics.speed_band import speed_band as run_band

@@ -20,6 +20,22 @@ def test_paper_gait_prints_paper_speed() -> None:
     assert "body 1 0, body 2 0, leg 1 270, leg 2 90" in result.stdout
 
 
+@pytest.mark.parametrize(
+    ("robot", "table2"), [("crawler-lbbl", "0,0,270,90"), ("LBLBL", "0,30,270,0,110")]
+)
+def test_without_phases_the_paper_gait_runs(robot: str, table2: str) -> None:
+    bare = runner.invoke(app, ["simulate", robot, "--json"])
+    given = runner.invoke(app, ["simulate", robot, "--phases", table2, "--json"])
+    assert bare.exit_code == 0, bare.stderr
+    assert json.loads(bare.stdout) == json.loads(given.stdout)
+
+
+def test_without_phases_a_chain_the_paper_never_ran_is_refused() -> None:
+    result = runner.invoke(app, ["simulate", "LBLBBL"])
+    assert result.exit_code == 2
+    assert "--phases is needed" in result.stderr and result.stderr.count("\n") == 1
+
+
 def test_json_and_options() -> None:
     result = runner.invoke(
         app,
