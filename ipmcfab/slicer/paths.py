@@ -68,8 +68,10 @@ class ExtrusionPath:
         kept segment, weighted by length. Rounding the file's coordinates then changes no
         segment's length by more than about 1.5 % at 0.1 mm.
         """
+        if len(self.points) < 3:  # one segment: nothing to drop
+            return self
         lengths = self.lengths_mm
-        if len(lengths) < 2 or lengths.min() >= min_length_mm:
+        if lengths.min() >= min_length_mm:
             return self
         keep = [0]
         run = 0.0

@@ -20,14 +20,21 @@ from ipmcfab.slicer.dialects import dialect
 from ipmcfab.slicer.feeds import limited_speed_mm_s
 from ipmcfab.slicer.flow import bead_area_mm2, filament_area_mm2
 from ipmcfab.slicer.leftout import LeftOut
-from ipmcfab.slicer.paths import ExtrusionPath, LayerPaths
+from ipmcfab.slicer.paths import ROLES, ExtrusionPath, LayerPaths
 from ipmcfab.slicer.settings import SliceSettings
 from ipmcfab.slicer.writer import GcodeWriter
 from ipmcfab.specs.materials import Material
 from ipmcfab.specs.printer import Printer
 from ipmcfab.specs.printing import PrintProperties
 
-__all__ = ["ProgramOutput", "write_program", "prime_line_mm", "Z_SPEED_MM_S", "RETRACT_MIN_MM"]
+__all__ = [
+    "ProgramOutput",
+    "ProgramWriter",
+    "write_program",
+    "prime_line_mm",
+    "Z_SPEED_MM_S",
+    "RETRACT_MIN_MM",
+]
 
 #: Z moves (mm/s). assumption: a lead-screw Z axis is slow; 5 mm/s suits most.
 Z_SPEED_MM_S = 5.0
@@ -45,12 +52,16 @@ class ProgramOutput:
     filament_mm : filament the file pushes, prime line included (mm).
     part_volume_mm3 : melt laid into the part, prime line excluded (mm^3).
     max_flow_mm3_s : highest melt flow of any extruding move (mm^3/s).
+    length_mm : path laid per role in the layers, the prime line not counted (mm).
+    travel_mm : travel between the layers' paths (mm).
     """
 
     gcode: str
     filament_mm: float
     part_volume_mm3: float
     max_flow_mm3_s: float
+    length_mm: dict[str, float]
+    travel_mm: float
 
 
 def prime_line_mm(settings: SliceSettings) -> NDArray[np.float64]:
@@ -69,6 +80,8 @@ class _Emitter:
         self.fil_area = filament_area_mm2(printer.filament_diameter_mm)
         self.max_flow = 0.0
         self.volume = 0.0
+        self.length_mm: dict[str, float] = {r: 0.0 for r in ROLES}
+        self.travel_mm = 0.0
         self.retracted = False
         self.z_max = printer.build_z_mm
 
@@ -86,7 +99,13 @@ class _Emitter:
         if not paths:
             return []
         widths = np.concatenate([p.widths for p in paths])
-        lengths = np.concatenate([p.lengths_mm for p in paths])
+        # The whole layer's points at once (per path, numpy's overhead would outweigh the work):
+        # a path's first point is where the travel ends, each other a move's target.
+        points = np.concatenate([p.points for p in paths])
+        counts = np.fromiter((len(p.points) for p in paths), dtype=np.int64, count=len(paths))
+        firsts = np.cumsum(counts) - counts
+        step = np.diff(points, axis=0)
+        lengths = np.delete(np.hypot(step[:, 0], step[:, 1]), firsts[1:] - 1)
         area = bead_area_mm2(widths, height_mm)
         speed = limited_speed_mm_s(area, nominal_mm_s, self.p, self.fil_d)
         melt = lengths * area * self.p.extrusion_multiplier
@@ -94,10 +113,14 @@ class _Emitter:
         self.max_flow = max(
             self.max_flow, float(np.max(area * speed * self.p.extrusion_multiplier))
         )
-        targets = np.concatenate([p.points[1:] for p in paths])
+        for path, laid in zip(
+            paths, np.add.reduceat(lengths, firsts - np.arange(len(paths))).tolist(), strict=True
+        ):
+            self.length_mm[path.role] += laid
+        targets = np.delete(points, firsts, axis=0)
         xs, ys = targets[:, 0].tolist(), targets[:, 1].tolist()
         es, vs = (melt / self.fil_area).tolist(), speed.tolist()
-        bounds = np.concatenate([[0], np.cumsum([len(p.widths) for p in paths])]).tolist()
+        bounds = np.concatenate([[0], np.cumsum(counts - 1)]).tolist()
         return [
             (xs[i:j], ys[i:j], es[i:j], vs[i:j]) for i, j in zip(bounds, bounds[1:], strict=False)
         ]
@@ -118,6 +141,7 @@ class _Emitter:
     def travel(self, route: NDArray[np.float64], hop: bool, z: float, hop_mm: float) -> None:
         points = route.tolist()  # most routes are two points: plain floats beat numpy here
         length = sum(math.dist(a, b) for a, b in pairwise(points))
+        self.travel_mm += length
         if length < 1e-6:
             return
         if self.p.retract_length_mm > 0 and length >= RETRACT_MIN_MM:
@@ -189,6 +213,109 @@ def write_settings_comments(
         w.comment(f" {key} = {value:g}")
 
 
+class ProgramWriter:
+    """Writes a program a layer at a time; the header, which states the layer count and what
+    was left out, is put in front when the program is finished.
+
+    first_layer : (top z, height) of the first layer (mm), where the prime line is laid.
+    """
+
+    def __init__(
+        self,
+        part_name: str,
+        material: Material,
+        printer: Printer,
+        settings: SliceSettings,
+        first_layer: tuple[float, float],
+    ) -> None:
+        self.part_name, self.material, self.printer, self.settings = (
+            part_name,
+            material,
+            printer,
+            settings,
+        )
+        self.flavor = settings.flavor or printer.flavor
+        self.layers = 0
+        self.top_z_mm = first_layer[0]
+        p = material.printing
+        w = self.w = GcodeWriter(relative_e=settings.relative_e)
+        self.em = _Emitter(w, material, printer)
+        w.raw("G21", "millimetres")
+        w.raw("G90", "absolute XYZ")
+        w.extrusion_mode()
+        w.raw(dialect(self.flavor).fan_off, "fan off: the precursor needs heat, not cooling")
+        w.raw(f"M140 S{p.bed_temp_c:g}", "bed first")
+        w.raw(f"M190 S{p.bed_temp_c:g}", "wait for the bed")
+        w.raw(f"M104 S{p.nozzle_temp_c:g}", "then the nozzle")
+        w.raw(f"M109 S{p.nozzle_temp_c:g}", "wait for the nozzle")
+        w.raw("G28", "home only once both are hot")
+        w.reset_e()
+        if settings.prime_length_mm > 0:
+            z0, h0 = first_layer
+            line = prime_line_mm(settings)
+            w.comment("TYPE:prime")
+            w.move_z(z0, Z_SPEED_MM_S)
+            w.travel(float(line[0, 0]), float(line[0, 1]), p.travel_speed_mm_s)
+            width = settings.width_mm(printer.nozzle_diameter_mm)
+            prime = ExtrusionPath(line, np.array([width]), "external_perimeter")
+            self.em.path(prime, h0, p.first_layer_speed_mm_s)
+        self.prime_volume = self.em.volume
+
+    def layer(self, layer: LayerPaths) -> None:
+        """Write the next layer (printer coordinates, mm)."""
+        w, em, p = self.w, self.em, self.material.printing
+        z = float(layer.top_z_mm)
+        speed = p.first_layer_speed_mm_s if layer.index == 0 else p.print_speed_mm_s
+        w.comment(f"LAYER:{layer.index}")
+        w.comment(f"Z:{z:.4f} HEIGHT:{layer.height_mm:.4f}")
+        w.move_z(z, Z_SPEED_MM_S)
+        role = ""
+        moves = em.paths(layer.paths, layer.height_mm, speed)
+        for path, route, hop, move in zip(
+            layer.paths, layer.travels, layer.hops, moves, strict=True
+        ):
+            em.travel(route, hop, z, self.settings.z_hop_mm)
+            if path.role != role:
+                role = path.role
+                w.comment(f"TYPE:{role}")
+            w.extrude_lists(*move)
+        self.layers += 1
+        self.top_z_mm = z
+
+    def finish(self, lost: LeftOut | None = None) -> ProgramOutput:
+        """The whole program: the header, the layers written, the end.
+
+        lost : features left out, stated in the header for a reader of the file.
+        """
+        w, d = self.w, dialect(self.flavor)
+        w.comment("TYPE:end")
+        w.move_z(min(self.top_z_mm + END_LIFT_MM, self.printer.build_z_mm), Z_SPEED_MM_S)
+        for command in d.heaters_off:
+            w.raw(command, "heaters off")
+        w.raw(d.fan_off, "fan off")
+        w.raw(d.motors_off, "motors off")
+        head = GcodeWriter()
+        _header(
+            head,
+            self.part_name,
+            self.material,
+            self.printer,
+            self.settings,
+            self.flavor,
+            self.layers,
+            lost,
+        )
+        em = self.em
+        return ProgramOutput(
+            head.text() + w.text(),
+            w.filament_mm,
+            em.volume - self.prime_volume,
+            em.max_flow,
+            dict(em.length_mm),
+            em.travel_mm,
+        )
+
+
 def write_program(
     layers: Sequence[LayerPaths],
     part_name: str,
@@ -201,55 +328,12 @@ def write_program(
 
     lost : features left out, stated in the header for a reader of the file.
     """
-    flavor = settings.flavor or printer.flavor
-    d = dialect(flavor)
-    p = material.printing
-    w = GcodeWriter(relative_e=settings.relative_e)
-    em = _Emitter(w, material, printer)
-    _header(w, part_name, material, printer, settings, flavor, len(layers), lost)
-    w.raw("G21", "millimetres")
-    w.raw("G90", "absolute XYZ")
-    w.extrusion_mode()
-    w.raw(d.fan_off, "fan off: the precursor needs heat, not cooling")
-    w.raw(f"M140 S{p.bed_temp_c:g}", "bed first")
-    w.raw(f"M190 S{p.bed_temp_c:g}", "wait for the bed")
-    w.raw(f"M104 S{p.nozzle_temp_c:g}", "then the nozzle")
-    w.raw(f"M109 S{p.nozzle_temp_c:g}", "wait for the nozzle")
-    w.raw("G28", "home only once both are hot")
-    w.reset_e()
-    z0 = float(layers[0].top_z_mm) if layers else settings.first_layer_mm()
-    h0 = float(layers[0].height_mm) if layers else settings.first_layer_mm()
-    width = settings.width_mm(printer.nozzle_diameter_mm)
-    if settings.prime_length_mm > 0:
-        line = prime_line_mm(settings)
-        w.comment("TYPE:prime")
-        w.move_z(z0, Z_SPEED_MM_S)
-        w.travel(float(line[0, 0]), float(line[0, 1]), p.travel_speed_mm_s)
-        prime = ExtrusionPath(line, np.array([width]), "external_perimeter")
-        em.path(prime, h0, p.first_layer_speed_mm_s)
-    prime_volume = em.volume
+    first = (
+        (float(layers[0].top_z_mm), float(layers[0].height_mm))
+        if layers
+        else (settings.first_layer_mm(), settings.first_layer_mm())
+    )
+    program = ProgramWriter(part_name, material, printer, settings, first)
     for layer in layers:
-        z = float(layer.top_z_mm)
-        first = layer.index == 0
-        speed = p.first_layer_speed_mm_s if first else p.print_speed_mm_s
-        w.comment(f"LAYER:{layer.index}")
-        w.comment(f"Z:{z:.4f} HEIGHT:{layer.height_mm:.4f}")
-        w.move_z(z, Z_SPEED_MM_S)
-        role = ""
-        moves = em.paths(layer.paths, layer.height_mm, speed)
-        for path, route, hop, move in zip(
-            layer.paths, layer.travels, layer.hops, moves, strict=True
-        ):
-            em.travel(route, hop, z, settings.z_hop_mm)
-            if path.role != role:
-                role = path.role
-                w.comment(f"TYPE:{role}")
-            w.extrude_lists(*move)
-    top = float(layers[-1].top_z_mm) if layers else z0
-    w.comment("TYPE:end")
-    w.move_z(min(top + END_LIFT_MM, printer.build_z_mm), Z_SPEED_MM_S)
-    for command in d.heaters_off:
-        w.raw(command, "heaters off")
-    w.raw(d.fan_off, "fan off")
-    w.raw(d.motors_off, "motors off")
-    return ProgramOutput(w.text(), w.filament_mm, em.volume - prime_volume, em.max_flow)
+        program.layer(layer)
+    return program.finish(lost)

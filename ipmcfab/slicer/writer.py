@@ -91,18 +91,20 @@ class GcodeWriter:
         lines = self._lines
         relative = self._relative
         target, written, feed = self._target_e, self._written_e, self._feed
+        speed = None  # the last speed seen: a path's moves mostly share one
         for x, y, de, v in zip(xs, ys, e_mm, speeds_mm_s, strict=True):
             target += de
             total = round(target, 5)
-            value = round(total - written, 5) if relative else total
-            value = value if value != 0 else 0.0  # never "-0.00000"
+            value = (round(total - written, 5) if relative else total) or 0.0  # never "-0.00000"
             written = total
-            f = round(v * 60.0, 3)
-            if f != feed:
-                feed = f
-                lines.append(f"G1 X{x:.3f} Y{y:.3f} E{value:.5f} F{f:.3f}")
-            else:
-                lines.append(f"G1 X{x:.3f} Y{y:.3f} E{value:.5f}")
+            if v != speed:
+                speed = v
+                f = round(v * 60.0, 3)
+                if f != feed:
+                    feed = f
+                    lines.append(f"G1 X{x:.3f} Y{y:.3f} E{value:.5f} F{f:.3f}")
+                    continue
+            lines.append(f"G1 X{x:.3f} Y{y:.3f} E{value:.5f}")
         self._target_e, self._written_e, self._feed = target, written, feed
 
     def _e_only(self, e_mm: float, speed_mm_s: float) -> None:
