@@ -23,16 +23,14 @@ import sys
 import time
 from pathlib import Path
 
+from ipmcfab.slicer import SliceSettings, pipeline, slice_part
+from ipmcfab.slicer.forks import fork_is_safe
+from ipmcfab.slicer.meshes import SolidMesh
+from ipmcfab.slicer.regions import layer_regions
+from ipmcfab.slicer.toolpaths import island_jobs
+
 sys.path.insert(0, str(Path(__file__).parent))
-
 import slicer as parts_of  # noqa: E402  (benchmarks/slicer.py: the same parts)
-
-from ipmcfab.slicer import SliceSettings, slice_part  # noqa: E402
-from ipmcfab.slicer import pipeline  # noqa: E402
-from ipmcfab.slicer.forks import fork_is_safe  # noqa: E402
-from ipmcfab.slicer.meshes import SolidMesh  # noqa: E402
-from ipmcfab.slicer.regions import layer_regions  # noqa: E402
-from ipmcfab.slicer.toolpaths import island_jobs  # noqa: E402
 
 BATCHES = (500, 1000, 2000, 4000, 8000)
 
