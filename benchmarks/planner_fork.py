@@ -57,7 +57,8 @@ def main() -> int:
     configs: dict[str, tuple[bool, int]] = {"alone": (False, 0)}
     configs.update({f"fork {b}": (True, b) for b in BATCHES})
     print(f"median of {args.runs} interleaved rounds, seconds; ratio = forked / alone")
-    print(f"{'part':<16} {'vertices':>8} {'alone':>7} " + " ".join(f"{c:>11}" for c in configs))
+    forked = [c for c in configs if c != "alone"]
+    print(f"{'part':<16} {'vertices':>8} {'alone':>7} " + " ".join(f"{c:>11}" for c in forked))
     for name, mesh in parts_of.parts().items():
         times: dict[str, list[float]] = {c: [] for c in configs}
         texts: dict[str, str] = {}
@@ -75,7 +76,7 @@ def main() -> int:
         cells = [f"{statistics.median(t):5.3f} {statistics.median(t) / alone:4.2f}x"
                  for label, t in times.items() if label != "alone"]  # fmt: skip
         vertices = island_vertices(mesh, settings)
-        print(f"{name:<16} {vertices:>8} {alone:7.3f} {' ':>11} " + " ".join(cells), flush=True)
+        print(f"{name:<16} {vertices:>8} {alone:7.3f} " + " ".join(cells), flush=True)
     return 0
 
 

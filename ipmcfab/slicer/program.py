@@ -36,6 +36,8 @@ __all__ = [
     "RETRACT_MIN_MM",
 ]
 
+#: Position of each role in :data:`ROLES`.
+ROLE_INDEX = {r: i for i, r in enumerate(ROLES)}
 #: Z moves (mm/s). assumption: a lead-screw Z axis is slow; 5 mm/s suits most.
 Z_SPEED_MM_S = 5.0
 #: Shortest travel that retracts, when the material retracts at all (mm). assumption: as
@@ -64,6 +66,13 @@ class ProgramOutput:
     travel_mm: float
 
 
+def _route_mm(points: list[list[float]]) -> float:
+    """Length of a travel route given as plain [x, y] points (mm)."""
+    if len(points) == 2:  # nearly every route
+        return math.dist(points[0], points[1])
+    return sum(math.dist(a, b) for a, b in pairwise(points))
+
+
 def prime_line_mm(settings: SliceSettings) -> NDArray[np.float64]:
     """(2, 2) start and end of the prime line: along Y at the bed's left margin."""
     m = settings.bed_margin_mm
@@ -85,19 +94,15 @@ class _Emitter:
         self.retracted = False
         self.z_max = printer.build_z_mm
 
-    def paths(
-        self,
-        paths: Sequence[ExtrusionPath],
-        height_mm: float,
-        nominal_mm_s: float,
-    ) -> list[tuple[list[float], list[float], list[float], list[float]]]:
-        """X, Y (mm), filament (mm) and speed (mm/s) of every move of ``paths``, per path.
+    def moves(
+        self, paths: Sequence[ExtrusionPath], height_mm: float, nominal_mm_s: float
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], list[int]]:
+        """Every move of ``paths``: target XY (n, 2) (mm), filament (n,) (mm), speed (n,)
+        (mm/s), and the index of each path's first move.
 
-        Computed for the whole layer at once, as plain lists for the writer; adds the melt to
-        ``volume``.
+        Computed for the whole layer at once; adds the melt to ``volume`` and the paths to
+        ``length_mm``.
         """
-        if not paths:
-            return []
         widths = np.concatenate([p.widths for p in paths])
         # The whole layer's points at once (per path, numpy's overhead would outweigh the work):
         # a path's first point is where the travel ends, each other a move's target.
@@ -113,17 +118,28 @@ class _Emitter:
         self.max_flow = max(
             self.max_flow, float(np.max(area * speed * self.p.extrusion_multiplier))
         )
-        for path, laid in zip(
-            paths, np.add.reduceat(lengths, firsts - np.arange(len(paths))).tolist(), strict=True
-        ):
-            self.length_mm[path.role] += laid
+        starts = firsts - np.arange(len(paths))
+        role = np.fromiter((ROLE_INDEX[p.role] for p in paths), dtype=np.int64, count=len(paths))
+        laid = np.bincount(role, np.add.reduceat(lengths, starts), minlength=len(ROLES))
+        for r, mm in zip(ROLES, laid.tolist(), strict=True):
+            self.length_mm[r] += mm
         targets = np.delete(points, firsts, axis=0)
-        xs, ys = targets[:, 0].tolist(), targets[:, 1].tolist()
-        es, vs = (melt / self.fil_area).tolist(), speed.tolist()
-        bounds = np.concatenate([[0], np.cumsum(counts - 1)]).tolist()
-        return [
-            (xs[i:j], ys[i:j], es[i:j], vs[i:j]) for i, j in zip(bounds, bounds[1:], strict=False)
-        ]
+        return targets, melt / self.fil_area, np.asarray(speed, dtype=float), starts.tolist()
+
+    def paths(
+        self, paths: Sequence[ExtrusionPath], height_mm: float, nominal_mm_s: float
+    ) -> list[tuple[list[float], list[float], list[float], list[float]]]:
+        """:meth:`moves` per path, as plain lists for :meth:`GcodeWriter.extrude_lists`."""
+        if not paths:
+            return []
+        targets, es, vs, starts = self.moves(paths, height_mm, nominal_mm_s)
+        xs, ys, e, v = targets[:, 0].tolist(), targets[:, 1].tolist(), es.tolist(), vs.tolist()
+        bounds = [*starts, len(e)]
+        return [(xs[i:j], ys[i:j], e[i:j], v[i:j]) for i, j in pairwise(bounds)]
+
+    def retracts(self, travel_mm: float) -> bool:
+        """Whether a travel this long pulls the filament back."""
+        return self.p.retract_length_mm > 0 and travel_mm >= RETRACT_MIN_MM
 
     def path(self, path: ExtrusionPath, height_mm: float, nominal_mm_s: float) -> float:
         area = bead_area_mm2(path.widths, height_mm)
@@ -138,13 +154,22 @@ class _Emitter:
         self.volume += float(melt.sum())
         return float(melt.sum())
 
-    def travel(self, route: NDArray[np.float64], hop: bool, z: float, hop_mm: float) -> None:
+    def travel(
+        self,
+        route: NDArray[np.float64],
+        hop: bool,
+        z: float,
+        hop_mm: float,
+        length_mm: float | None = None,
+    ) -> None:
+        """Travel along ``route`` (k, 2), lifted when ``hop``; ``length_mm``: its length, when
+        known already."""
         points = route.tolist()  # most routes are two points: plain floats beat numpy here
-        length = sum(math.dist(a, b) for a, b in pairwise(points))
+        length = length_mm if length_mm is not None else _route_mm(points)
         self.travel_mm += length
         if length < 1e-6:
             return
-        if self.p.retract_length_mm > 0 and length >= RETRACT_MIN_MM:
+        if self.retracts(length):
             self.w.retract(self.p.retract_length_mm, self.p.retract_speed_mm_s)
             self.retracted = True
         if hop and hop_mm > 0:
@@ -269,16 +294,34 @@ class ProgramWriter:
         w.comment(f"LAYER:{layer.index}")
         w.comment(f"Z:{z:.4f} HEIGHT:{layer.height_mm:.4f}")
         w.move_z(z, Z_SPEED_MM_S)
-        role = ""
-        moves = em.paths(layer.paths, layer.height_mm, speed)
-        for path, route, hop, move in zip(
-            layer.paths, layer.travels, layer.hops, moves, strict=True
-        ):
-            em.travel(route, hop, z, self.settings.z_hop_mm)
-            if path.role != role:
-                role = path.role
-                w.comment(f"TYPE:{role}")
-            w.extrude_lists(*move)
+        paths, travels, hops = layer.paths, layer.travels, layer.hops
+        if paths:
+            targets, es, vs, starts = em.moves(paths, layer.height_mm, speed)
+            lengths = [_route_mm(t.tolist()) for t in travels]
+            role = [""]
+
+            def before(k: int) -> None:
+                em.travel(travels[k], hops[k], z, self.settings.z_hop_mm, lengths[k])
+                if paths[k].role != role[0]:
+                    role[0] = paths[k].role
+                    w.comment(f"TYPE:{role[0]}")
+
+            # A retraction moves the extruder between two paths: the moves are written in
+            # blocks that end where one is made.
+            cuts = [
+                k for k in range(1, len(paths)) if lengths[k] >= 1e-6 and em.retracts(lengths[k])
+            ]
+            ends = [*starts[1:], len(es)]
+            for first, stop in pairwise([0, *cuts, len(paths)]):
+                before(first)  # its travel may retract: written before the block's E is reckoned
+                a, b = starts[first], ends[stop - 1]
+
+                def between(j: int, first: int = first) -> None:
+                    before(first + j)
+
+                w.extrude_paths(
+                    targets[a:b], es[a:b], vs[a:b], [s - a for s in starts[first:stop]], between
+                )
         self.layers += 1
         self.top_z_mm = z
 

@@ -7,10 +7,29 @@ values in the file never drifts from the filament the program asked for.
 
 from __future__ import annotations
 
-import numpy as np
-from numpy.typing import ArrayLike
+from collections.abc import Callable, Sequence
 
-__all__ = ["GcodeWriter"]
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = ["GcodeWriter", "round_half_even"]
+
+
+def round_half_even(values: NDArray[np.float64], decimals: int) -> NDArray[np.float64]:
+    """``[round(v, decimals) for v in values]``, exactly as Python rounds, for a whole array.
+
+    Python rounds the exact binary value to the nearest decimal (half to even) and returns
+    the double nearest that decimal; scaling, ``rint`` and dividing back does the same except
+    where the scaled value's own rounding error may cross a half: those few are left to Python.
+    """
+    scale = 10.0**decimals
+    scaled = values * scale
+    out: NDArray[np.float64] = np.rint(scaled) / scale
+    off_half = np.abs(scaled - np.floor(scaled) - 0.5)
+    # 1e-12 relative: ten thousand times the 1.1e-16 relative error of the product
+    for i in np.flatnonzero(off_half <= np.maximum(np.abs(scaled), 1.0) * 1e-12).tolist():
+        out[i] = round(float(values[i]), decimals)
+    return out
 
 
 class GcodeWriter:
@@ -106,6 +125,56 @@ class GcodeWriter:
                     continue
             lines.append(f"G1 X{x:.3f} Y{y:.3f} E{value:.5f}")
         self._target_e, self._written_e, self._feed = target, written, feed
+
+    def extrude_paths(
+        self,
+        xy: NDArray[np.float64],
+        e_mm: NDArray[np.float64],
+        speeds_mm_s: NDArray[np.float64],
+        starts: Sequence[int],
+        between: Callable[[int], None],
+    ) -> None:
+        """The extruding moves of consecutive paths, as :meth:`extrude_lists` writes them.
+
+        xy (n, 2), e_mm (n,), speeds_mm_s (n,) : every move's target (mm), filament (mm) and
+        speed (mm/s), path ``k``'s from ``starts[k]`` on. ``between(k)`` writes what comes
+        between path ``k - 1`` and path ``k`` (the travel), for ``k >= 1``, and must not move
+        the extruder. E and F are
+        computed for all the moves at once: the running total is a cumulative sum (the same
+        additions, in the same order) and the rounding is Python's (:func:`round_half_even`).
+        """
+        n = len(e_mm)
+        if n == 0:
+            return
+        target = np.cumsum(np.concatenate(([self._target_e], e_mm)))[1:]
+        total = round_half_even(target, 5)
+        if self._relative:
+            value = round_half_even(total - np.concatenate(([self._written_e], total[:-1])), 5)
+        else:
+            value = total.copy()
+        value[value == 0] = 0.0  # never "-0.00000"
+        feed = round_half_even(np.asarray(speeds_mm_s, dtype=float) * 60.0, 3)
+        lines = [
+            f"G1 X{x:.3f} Y{y:.3f} E{e:.5f}"
+            for x, y, e in zip(xy[:, 0].tolist(), xy[:, 1].tolist(), value.tolist(), strict=True)
+        ]
+        feeds = feed.tolist()
+        first = np.zeros(n, dtype=bool)
+        first[list(starts)] = True
+        # Within a path, F is written where it changes; at a path's start, against whatever
+        # the travel before it left.
+        for i in np.flatnonzero(~first[1:] & (feed[1:] != feed[:-1])).tolist():
+            lines[i + 1] += f" F{feeds[i + 1]:.3f}"
+        ends = [*starts[1:], n]
+        out = self._lines
+        for k, (a, b) in enumerate(zip(starts, ends, strict=True)):
+            if k:
+                between(k)
+            if feeds[a] != self._feed:
+                lines[a] += f" F{feeds[a]:.3f}"
+            out.extend(lines[a:b])
+            self._feed = feeds[b - 1]
+        self._target_e, self._written_e = float(target[-1]), float(total[-1])
 
     def _e_only(self, e_mm: float, speed_mm_s: float) -> None:
         self._target_e += e_mm
