@@ -92,9 +92,9 @@ class ExtrusionPath:
         """A closed loop rotated to start (its seam) at ``vertex``; an open path as it is."""
         if not self.closed or vertex == 0:
             return self
-        ring = self.points[:-1]
-        pts = np.vstack([np.roll(ring, -vertex, axis=0), ring[vertex : vertex + 1]])
-        return ExtrusionPath(pts, np.roll(self.widths, -vertex), self.role, True)
+        pts = np.concatenate([self.points[vertex:-1], self.points[: vertex + 1]])
+        widths = np.concatenate([self.widths[vertex:], self.widths[:vertex]])
+        return ExtrusionPath(pts, widths, self.role, True)
 
 
 @dataclass(frozen=True)
