@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import shapely
 
+from ipmcfab.slicer import ordering
 from ipmcfab.slicer.ordering import order_group, order_islands, place_seam
 from ipmcfab.slicer.paths import ExtrusionPath
 
@@ -46,3 +48,141 @@ def test_a_tie_is_won_by_the_earlier_path_whatever_the_noise() -> None:
         )
         ordered, _ = order_group([first, second], np.array([0.0, 0.0]), "rear")
         assert ordered[0] is first, nudge
+
+
+# --- The fast order_group against a plain reference --------------------------------------------
+#
+# The reference is the straightforward form of the rule: at each step, the rounded squared
+# distance from the nozzle to every remaining entry (every path's start, or a loop's centre,
+# then every open path's end), one numpy call each, the lowest index winning a tie.
+
+
+def _reference_order(
+    paths: list[ExtrusionPath], position: np.ndarray, seam: str
+) -> tuple[list[ExtrusionPath], np.ndarray, int]:
+    """Ordered paths, end position and how many choices were ties (a shared minimum)."""
+    n = len(paths)
+    pos = np.asarray(position, dtype=float)
+    entry = np.full((2 * n, 2), np.inf)
+    for i, p in enumerate(paths):
+        entry[i] = p.points[:-1].mean(axis=0) if p.closed else p.points[0]
+        if not p.closed:
+            entry[n + i] = p.points[-1]
+    out, ties = [], 0
+    for _ in range(n):
+        d = np.round(np.sum((entry - pos) ** 2, axis=1), 9)
+        k = int(np.argmin(d))
+        ties += int(np.count_nonzero(d == d[k]) > 1)
+        path = paths[k % n]
+        if k >= n:
+            path = path.reversed()
+        elif path.closed:
+            path = place_seam(path, pos, seam)  # type: ignore[arg-type]
+        entry[k % n] = entry[n + k % n] = np.inf
+        out.append(path)
+        pos = path.end
+    return out, pos, ties
+
+
+#: Coordinate noise: none, the 1e-13 mm of geometry operations, and offsets that move a
+#: squared distance of about 1 mm^2 across a 1e-9 mm^2 rounding step.
+_NUDGES = np.array([0.0, 0.0, 0.0, 1e-13, -1e-13, 3e-11, -2.5e-10, 2.5e-10, 4e-10])
+
+
+def _random_group(rng: np.random.Generator, n: int, closed_share: float) -> list[ExtrusionPath]:
+    """Paths on a 0.5 mm grid (many exact ties), some nudged (near-ties), open and closed."""
+    paths = []
+    for _ in range(n):
+        if rng.random() < closed_share:
+            corner = rng.integers(-6, 6, 2) * 0.5
+            size = rng.integers(1, 4) * 0.5
+            ring = corner + np.array([[0, 0], [size, 0], [size, size], [0, size]], float)
+            ring = ring + rng.choice(_NUDGES, ring.shape)
+            pts = np.vstack([ring, ring[:1]])
+            paths.append(ExtrusionPath(pts, rng.uniform(0.3, 0.6, 4), "perimeter", True))
+        else:
+            k = int(rng.integers(2, 5))
+            pts = rng.integers(-8, 8, (k, 2)) * 0.5 + rng.choice(_NUDGES, (k, 2))
+            if np.all(pts[0] == pts[-1]):
+                pts[-1, 0] += 0.5
+            paths.append(ExtrusionPath(pts, rng.uniform(0.3, 0.6, k - 1), "solid_infill"))
+    return paths
+
+
+def _same_paths(a: list[ExtrusionPath], b: list[ExtrusionPath]) -> bool:
+    return len(a) == len(b) and all(
+        p.role == q.role
+        and p.closed == q.closed
+        and p.points.tobytes() == q.points.tobytes()
+        and p.widths.tobytes() == q.widths.tobytes()
+        for p, q in zip(a, b, strict=True)
+    )
+
+
+@pytest.mark.parametrize("matrix_max", [ordering.MATRIX_MAX, 0])
+@pytest.mark.parametrize("seam", ["rear", "nearest"])
+def test_order_group_matches_the_reference_on_ties_and_near_ties(
+    monkeypatch: pytest.MonkeyPatch, seam: str, matrix_max: int
+) -> None:
+    # matrix_max 0: every row of distances computed as the nozzle moves, as for a big group
+    monkeypatch.setattr(ordering, "MATRIX_MAX", matrix_max)
+    rng = np.random.default_rng(15)
+    ties = 0
+    sizes = [1, 1, 1, 2, 2, 3, 5, 8, 13, 30, 60] * 6 + [150]  # 150 paths: > MATRIX_MAX entries
+    for n in sizes:
+        group = _random_group(rng, n, closed_share=float(rng.choice([0.0, 0.3, 1.0])))
+        start = rng.integers(-8, 8, 2) * 0.5 + rng.choice(_NUDGES, 2)
+        want, want_end, tied = _reference_order(group, start, seam)
+        got, got_end = order_group(group, start, seam)  # type: ignore[arg-type]
+        assert _same_paths(got, want), (n, seam)
+        assert got_end.tobytes() == want_end.tobytes()
+        ties += tied
+    # one line, both ends (nearly) as far from the nozzle: the start wins a tie
+    for _ in range(200):
+        a, y = rng.integers(1, 6, 2) * 0.5
+        ends = np.array([[-a, y], [a, y]]) + rng.choice(_NUDGES, (2, 2))
+        line = ExtrusionPath(ends, np.array([0.45]), "gap_fill")
+        start = rng.choice(_NUDGES, 2)
+        want, want_end, tied = _reference_order([line], start, seam)
+        got, got_end = order_group([line], start, seam)  # type: ignore[arg-type]
+        assert _same_paths(got, want) and got_end.tobytes() == want_end.tobytes()
+        ties += tied
+    assert ties > 100  # the grid does make ties: the rule for them is what is tested
+
+
+def test_rounding_in_plain_floats_is_numpys() -> None:
+    rng = np.random.default_rng(3)
+    values = np.concatenate(
+        [
+            rng.uniform(0, 1, 2000) * 10.0 ** rng.integers(-12, 7, 2000),
+            (rng.integers(0, 10**6, 2000) + 0.5) / 1e9,  # halfway cases, ties to even
+            np.nextafter((np.arange(1000) + 0.5) / 1e9, 1.0),
+            [0.0, 1e-9, 5e-10, 1.5e-9, 2.5e-9, 4.5e15, 1e300],
+        ]
+    )
+    with np.errstate(over="ignore"):
+        want = np.round(values, ordering.DISTANCE_DECIMALS)
+    got = np.array([ordering._rounded(float(v)) for v in values])
+    assert got.tobytes() == want.tobytes()
+
+
+def _reference_islands(islands: list[shapely.Polygon], position: np.ndarray) -> list[int]:
+    centre = [p.representative_point() for p in islands]
+    remaining = list(range(len(islands)))
+    order: list[int] = []
+    pos = shapely.Point(position)
+    while remaining:
+        k = remaining.pop(int(np.argmin([islands[i].distance(pos) for i in remaining])))
+        order.append(k)
+        pos = centre[k]
+    return order
+
+
+def test_order_islands_matches_the_reference() -> None:
+    rng = np.random.default_rng(5)
+    for m in (1, 2, 3, 7, 12):
+        for _ in range(5):
+            corners = rng.integers(0, 10, (m, 2)) * 3.0  # equal gaps: ties between islands
+            islands = [shapely.box(x, y, x + 2.0, y + 1.0) for x, y in corners]
+            start = rng.integers(-2, 32, 2) * 1.0
+            assert order_islands(islands, start) == _reference_islands(islands, start)
