@@ -73,10 +73,11 @@ def _rounded_row(
 
     Given columns ``x`` (c, 1) and ``y`` (c, 1), the (c, len(xs)) matrix, a row per point.
     """
-    dx = xs - x
-    dy = ys - y
-    d = dx * dx
-    d += dy * dy
+    d = np.subtract(xs, x)
+    dy = np.subtract(ys, y)
+    np.multiply(d, d, out=d)
+    np.multiply(dy, dy, out=dy)
+    np.add(d, dy, out=d)
     return np.round(d, DISTANCE_DECIMALS, out=d)
 
 

@@ -319,17 +319,24 @@ def order_layer(
         for group in plans[k].groups:
             ordered, pos = order_group(group, pos, settings.seam)
             paths.extend(ordered)
+    travels: tuple[NDArray[np.float64], ...] = ()
+    hops: tuple[bool, ...] = ()
     if paths:
-        ends = np.array([p.end for p in paths])
-        starts = np.vstack([start[None, :], ends[:-1]])
-        routes = planner.routes(starts, np.array([p.start for p in paths]))
-    else:
-        routes = []
+        # travel i runs from where path i - 1 ends (the start, for the first) to where path i
+        # starts: one gather from all points instead of two small arrays per path
+        lengths = np.array([len(p.points) for p in paths])
+        last = np.cumsum(lengths) - 1
+        flat = np.concatenate([p.points for p in paths])
+        moves = np.empty((len(paths), 2, 2))
+        moves[0, 0] = start
+        moves[1:, 0] = flat[last[:-1]]
+        moves[:, 1] = flat[last - lengths + 1]
+        travels, hops = planner.routes(moves[:, 0], moves[:, 1])
     return LayerPaths(
         index=regions.index,
         top_z_mm=regions.top_z_mm,
         height_mm=regions.height_mm,
         paths=tuple(paths),
-        travels=tuple(r.points for r in routes),
-        hops=tuple(r.hop for r in routes),
+        travels=travels,
+        hops=hops,
     )

@@ -22,14 +22,15 @@ import shapely
 from numpy.typing import NDArray
 from shapely.geometry import LineString, Polygon
 
-__all__ = ["TravelPlanner", "Route"]
+__all__ = ["TravelPlanner", "Routes"]
 
 
-class Route(NamedTuple):
-    """A travel: ``points`` (k, 2) from start to end (mm); ``hop`` when made lifted."""
+class Routes(NamedTuple):
+    """Planned travels: ``points[i]`` (k, 2), travel i from its start to its end (mm);
+    ``hops[i]`` when it is made lifted (then it is the straight line)."""
 
-    points: NDArray[np.float64]
-    hop: bool
+    points: tuple[NDArray[np.float64], ...]
+    hops: tuple[bool, ...]
 
 
 class TravelPlanner:
@@ -45,7 +46,7 @@ class TravelPlanner:
         #: how far (mm) each island is grown into the area a travel may cross
         self._margin = 1e-3 + clearance_mm * 0.05
         self._allowed: dict[int, Polygon] = {}
-        self._holes: dict[int, tuple[list[shapely.LinearRing], list[Polygon]]] = {}
+        self._holes: dict[int, list[_Hole]] = {}
         self._prepared: dict[int, Polygon] = {}
         self._bounds: NDArray[np.float64] | None = None
         self._clear: NDArray[np.bool_] | None = None
@@ -58,16 +59,19 @@ class TravelPlanner:
             self._allowed[island] = area
         return self._allowed[island]
 
-    def _hole_rings(self, island: int) -> tuple[list[shapely.LinearRing], list[Polygon]]:
-        """The island's holes grown by the clearance: boundaries and prepared areas."""
+    def _hole_rings(self, island: int) -> list[_Hole]:
+        """The island's holes grown by the clearance (built on first use)."""
         if island not in self._holes:
-            rings = [
-                shapely.buffer(Polygon(r), self._clearance).exterior
-                for r in self._islands[island].interiors
-            ]
-            areas = [Polygon(r) for r in rings]
-            shapely.prepare(areas)
-            self._holes[island] = (rings, areas)
+            holes = []
+            for interior in self._islands[island].interiors:
+                ring = shapely.buffer(Polygon(interior), self._clearance).exterior
+                area = Polygon(ring)
+                shapely.prepare(area)
+                coords = np.asarray(ring.coords)
+                seg = np.hypot(*np.diff(coords, axis=0).T)
+                along = np.concatenate([[0.0], np.cumsum(seg)])
+                holes.append(_Hole(ring, area, coords, along, ring.length))
+            self._holes[island] = holes
         return self._holes[island]
 
     def _island_prepared(self, island: int) -> Polygon:
@@ -105,56 +109,46 @@ class TravelPlanner:
             self._bounds, self._clear = bounds, clear
         return self._bounds, self._clear
 
-    def routes(self, starts: NDArray[np.float64], ends: NDArray[np.float64]) -> list[Route]:
+    def routes(self, starts: NDArray[np.float64], ends: NDArray[np.float64]) -> Routes:
         """Plan the travels from ``starts`` (n, 2) to ``ends`` (n, 2), all at once."""
         n = len(starts)
         direct = np.stack([starts, ends], axis=1)
         if n == 0:
-            return []
+            return Routes((), ())
         if not self._avoid or not self._islands:
-            return [Route(d, False) for d in direct]
+            return Routes(tuple(direct), (False,) * n)
         bounds, clear = self._layout()
         lines = shapely.linestrings(direct)
         ok = np.hypot(*(ends - starts).T) < 1e-6
         lo, hi = np.minimum(starts, ends), np.maximum(starts, ends)
         for j in np.nonzero(clear)[0]:
             box = bounds[j]
-            inside = (
-                ~ok
-                & (lo[:, 0] >= box[0])
-                & (lo[:, 1] >= box[1])
-                & (hi[:, 0] <= box[2])
-                & (hi[:, 1] <= box[3])
-            )
+            inside = ~ok & np.all(lo >= box[:2], axis=1) & np.all(hi <= box[2:], axis=1)
             if inside.any():
                 ok[inside] = shapely.covers(self._island_prepared(int(j)), lines[inside])
         rest = np.nonzero(~ok)[0]
+        if len(rest) == 0:
+            return Routes(tuple(direct), (False,) * n)
         ia = np.full(n, -1)
         ib = np.full(n, -1)
-        if len(rest):
-            self._locate(starts, rest, bounds, ia)
-            self._locate(ends, rest, bounds, ib)
-            for i in range(len(self._islands)):
-                mine = rest[(ia[rest] == i) & (ib[rest] == i)]
-                if len(mine):
-                    ok[mine] = shapely.covers(self._allowed_area(i), lines[mine])
-        if ok.all():
-            return [Route(d, False) for d in direct]
-        out = []
-        for k, covered in enumerate(ok.tolist()):
-            if covered:
-                out.append(Route(direct[k], False))
-            elif ia[k] < 0 or ia[k] != ib[k]:
-                out.append(Route(direct[k], True))
+        self._locate(starts, rest, bounds, ia)
+        self._locate(ends, rest, bounds, ib)
+        for i in range(len(self._islands)):
+            mine = rest[(ia[rest] == i) & (ib[rest] == i)]
+            if len(mine):
+                ok[mine] = shapely.covers(self._allowed_area(i), lines[mine])
+        points = list(direct)
+        hops = [False] * n
+        for k in rest[~ok[rest]].tolist():
+            if ia[k] < 0 or ia[k] != ib[k]:
+                hops[k] = True
+                continue
+            detour = self._around_holes(lines[k], int(ia[k]))
+            if detour is not None and self._allowed_area(int(ia[k])).covers(LineString(detour)):
+                points[k] = detour
             else:
-                detour = self._around_holes(lines[k], int(ia[k]))
-                fine = detour is not None and self._allowed_area(int(ia[k])).covers(
-                    LineString(detour)
-                )
-                out.append(
-                    Route(detour, False) if fine and detour is not None else Route(direct[k], True)
-                )
-        return out
+                hops[k] = True
+        return Routes(tuple(points), tuple(hops))
 
     def _locate(
         self,
@@ -182,46 +176,49 @@ class TravelPlanner:
                 found[sel[hit]] = i
 
     def _around_holes(self, line: LineString, island: int) -> NDArray[np.float64] | None:
-        pts = [np.asarray(line.coords[0])]
-        rings, areas = self._hole_rings(island)
-        crossed = [r for r, a in zip(rings, areas, strict=True) if a.intersects(line)]
-        crossed.sort(key=lambda r: _first_hit(line, r))  # in the order the line meets them
-        for ring in crossed:
-            hit = line.intersection(ring)
-            cuts = shapely.get_coordinates(hit)
+        ends = shapely.get_coordinates(line)
+        crossed = []
+        for hole in self._hole_rings(island):
+            if hole.area.intersects(line):
+                cuts = shapely.get_coordinates(line.intersection(hole.ring))
+                along = shapely.line_locate_point(line, shapely.points(cuts))
+                first = float(along.min()) if len(cuts) else 0.0
+                crossed.append((first, hole, cuts, along))
+        crossed.sort(key=lambda c: c[0])  # in the order the line meets them
+        pts = [ends[0]]
+        for _, hole, cuts, along in crossed:
             if len(cuts) < 2:
                 continue
-            along = np.array([line.project(shapely.Point(c)) for c in cuts])
             p, q = cuts[np.argmin(along)], cuts[np.argmax(along)]
-            s, t = ring.project(shapely.Point(p)), ring.project(shapely.Point(q))
-            length = ring.length
-            d_fwd = (t - s) % length
-            if d_fwd <= length / 2:
-                arc = _arc(ring, s, d_fwd)
+            s, t = shapely.line_locate_point(hole.ring, shapely.points([p, q])).tolist()
+            d_fwd = (t - s) % hole.length
+            if d_fwd <= hole.length / 2:
+                arc = _arc(hole, s, d_fwd)
             else:
-                arc = _arc(ring, t, length - d_fwd)[::-1]
+                arc = _arc(hole, t, hole.length - d_fwd)[::-1]
             pts.extend([p, *arc, q])
-        pts.append(np.asarray(line.coords[-1]))
+        pts.append(ends[-1])
         if len(pts) == 2:
             return None
         return np.array(pts)
 
 
-def _first_hit(line: LineString, ring: shapely.LinearRing) -> float:
-    """Distance along ``line`` of its first crossing with ``ring`` (0 if none)."""
-    cuts = shapely.get_coordinates(line.intersection(ring))
-    if len(cuts) == 0:
-        return 0.0
-    return float(min(line.project(shapely.Point(c)) for c in cuts))
+class _Hole(NamedTuple):
+    """A hole grown by the clearance: its boundary ``ring`` and prepared ``area``, the ring's
+    vertices ``coords`` (k, 2) (the first repeated last), the distance ``along`` (k,) the ring
+    to each (mm) and its ``length`` (mm)."""
+
+    ring: shapely.LinearRing
+    area: Polygon
+    coords: NDArray[np.float64]
+    along: NDArray[np.float64]
+    length: float
 
 
-def _arc(ring: shapely.LinearRing, start: float, length: float) -> list[NDArray[np.float64]]:
-    """Vertices of ``ring`` from distance ``start`` going ``length`` along it (wrapping)."""
-    coords = np.asarray(ring.coords)
-    seg = np.hypot(*np.diff(coords, axis=0).T)
-    cum = np.concatenate([[0.0], np.cumsum(seg)])
-    total = cum[-1]
-    marks = (cum[:-1] - start) % total
+def _arc(hole: _Hole, start: float, length: float) -> list[NDArray[np.float64]]:
+    """Vertices of the hole's ring from distance ``start`` going ``length`` along it
+    (wrapping)."""
+    marks = (hole.along[:-1] - start) % hole.along[-1]
     inside = np.nonzero(marks < length)[0]
     order = inside[np.argsort(marks[inside])]
-    return [coords[i] for i in order]
+    return list(hole.coords[order])

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import shapely
 
-from ipmcfab.slicer.travel import TravelPlanner, _arc, _first_hit
+from ipmcfab.slicer.travel import TravelPlanner
 
 
 def test_travel_across_a_hole_goes_around_it() -> None:
@@ -15,9 +15,9 @@ def test_travel_across_a_hole_goes_around_it() -> None:
         .difference(shapely.Point(0, 0).buffer(6, quad_segs=32))
     )
     planner = TravelPlanner((ring,), 0.225, avoid=True)
-    (route,) = planner.routes(np.array([[-8.0, 0.0]]), np.array([[8.0, 0.0]]))
-    assert not route.hop
-    line = shapely.LineString(route.points)
+    ((points,), (hop,)) = planner.routes(np.array([[-8.0, 0.0]]), np.array([[8.0, 0.0]]))
+    assert not hop
+    line = shapely.LineString(points)
     assert ring.buffer(1e-6).covers(line)
     assert not line.intersects(shapely.Point(0, 0).buffer(5.99))
     assert line.length < np.pi * 8 + 2  # the short way round, not a full loop
@@ -25,21 +25,21 @@ def test_travel_across_a_hole_goes_around_it() -> None:
 
 def test_direct_travel_inside_the_island_is_straight() -> None:
     planner = TravelPlanner((shapely.box(0, 0, 10, 10),), 0.225, avoid=True)
-    (route,) = planner.routes(np.array([[1.0, 1.0]]), np.array([[9.0, 9.0]]))
-    assert len(route.points) == 2 and not route.hop
+    ((points,), (hop,)) = planner.routes(np.array([[1.0, 1.0]]), np.array([[9.0, 9.0]]))
+    assert len(points) == 2 and not hop
 
 
 def test_travel_between_islands_is_lifted() -> None:
     planner = TravelPlanner((shapely.box(0, 0, 1, 1), shapely.box(5, 0, 6, 1)), 0.225, avoid=True)
-    (route,) = planner.routes(np.array([[0.5, 0.5]]), np.array([[5.5, 0.5]]))
-    assert route.hop
+    (_, (hop,)) = planner.routes(np.array([[0.5, 0.5]]), np.array([[5.5, 0.5]]))
+    assert hop
 
 
 def test_without_avoidance_every_travel_is_straight() -> None:
     ring = shapely.box(0, 0, 10, 10).difference(shapely.box(3, 3, 7, 7))
     planner = TravelPlanner((ring,), 0.225, avoid=False)
-    (route,) = planner.routes(np.array([[1.0, 5.0]]), np.array([[9.0, 5.0]]))
-    assert len(route.points) == 2 and not route.hop
+    ((points,), (hop,)) = planner.routes(np.array([[1.0, 5.0]]), np.array([[9.0, 5.0]]))
+    assert len(points) == 2 and not hop
 
 
 # --- The lazy planner against a plain reference ------------------------------------------------
@@ -94,6 +94,19 @@ class _ReferencePlanner:
         return None if len(pts) == 2 else np.array(pts)
 
 
+def _first_hit(line: shapely.LineString, ring: shapely.LinearRing) -> float:
+    cuts = shapely.get_coordinates(line.intersection(ring))
+    return float(min(line.project(shapely.Point(c)) for c in cuts)) if len(cuts) else 0.0
+
+
+def _arc(ring: shapely.LinearRing, start: float, length: float) -> list[np.ndarray]:
+    coords = np.asarray(ring.coords)
+    cum = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(coords, axis=0).T))])
+    marks = (cum[:-1] - start) % cum[-1]
+    inside = np.nonzero(marks < length)[0]
+    return [coords[i] for i in inside[np.argsort(marks[inside])]]
+
+
 def _layout(rng: np.random.Generator) -> tuple[shapely.Polygon, ...]:
     """A plate with holes, an island in one hole, and neighbours at gaps around the margin."""
     plate = shapely.box(0, 0, 20, 12)
@@ -122,7 +135,7 @@ def test_planner_matches_the_reference_on_holes_edges_and_neighbours() -> None:
         ends[::2] = starts[::2] + rng.normal(0, 2.0, (len(starts[::2]), 2))  # short moves
         got = TravelPlanner(islands, 0.225, avoid=True).routes(starts, ends)
         want = _ReferencePlanner(islands, 0.225).routes(starts, ends)
-        for g, (points, hop) in zip(got, want, strict=True):
-            assert g.hop == hop and g.points.tobytes() == points.tobytes()
+        for g, g_hop, (points, hop) in zip(*got, want, strict=True):
+            assert g_hop == hop and g.shape == points.shape and g.tobytes() == points.tobytes()
             kinds["hop" if hop else "detour" if len(points) > 2 else "straight"] += 1
     assert min(kinds.values()) > 20, kinds  # every kind of move occurs
