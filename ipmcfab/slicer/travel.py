@@ -117,18 +117,23 @@ class TravelPlanner:
             return Routes((), ())
         if not self._avoid or not self._islands:
             return Routes(tuple(direct), (False,) * n)
-        bounds, clear = self._layout()
         lines = shapely.linestrings(direct)
         ok = np.hypot(*(ends - starts).T) < 1e-6
-        lo, hi = np.minimum(starts, ends), np.maximum(starts, ends)
-        for j in np.nonzero(clear)[0]:
-            box = bounds[j]
-            inside = ~ok & np.all(lo >= box[:2], axis=1) & np.all(hi <= box[2:], axis=1)
-            if inside.any():
-                ok[inside] = shapely.covers(self._island_prepared(int(j)), lines[inside])
+        if len(self._islands) == 1:  # clear of any other; a box test would save nothing
+            todo = ~ok
+            ok[todo] = shapely.covers(self._island_prepared(0), lines[todo])
+        else:
+            bounds, clear = self._layout()
+            lo, hi = np.minimum(starts, ends), np.maximum(starts, ends)
+            for j in np.nonzero(clear)[0]:
+                box = bounds[j]
+                inside = ~ok & np.all(lo >= box[:2], axis=1) & np.all(hi <= box[2:], axis=1)
+                if inside.any():
+                    ok[inside] = shapely.covers(self._island_prepared(int(j)), lines[inside])
         rest = np.nonzero(~ok)[0]
         if len(rest) == 0:
             return Routes(tuple(direct), (False,) * n)
+        bounds, _ = self._layout()
         ia = np.full(n, -1)
         ib = np.full(n, -1)
         self._locate(starts, rest, bounds, ia)

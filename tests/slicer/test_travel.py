@@ -124,8 +124,10 @@ def _layout(rng: np.random.Generator) -> tuple[shapely.Polygon, ...]:
 def test_planner_matches_the_reference_on_holes_edges_and_neighbours() -> None:
     rng = np.random.default_rng(15)
     kinds = {"straight": 0, "detour": 0, "hop": 0}
-    for _ in range(24):
+    for trial in range(30):
         islands = _layout(rng)
+        if trial % 5 == 0:  # the plate alone
+            islands = tuple(p for p in islands if len(p.interiors) == 2)
         corners = shapely.get_coordinates(np.array(islands, dtype=object))
         n = 60
         pick = rng.integers(0, len(corners), n)  # a third of the ends on an island's edge
