@@ -9,8 +9,9 @@ or around a hole too close to the edge) is made lifted by ``z_hop_mm`` instead.
 island takes longer than the tests it serves, so nothing is grown until a move needs it: a
 move that the island itself covers is covered by the grown island too, and when no other
 island comes within twice the margin, its ends lie over no other island, so it is taken
-straight without the grown one. Only the rest (the first move of a layer, moves that graze
-an edge or cross a hole) are tested as described, against islands grown on first use.
+straight without the grown one (this holds for valid polygons, which is what slicing makes:
+a positive buffer of one contains it). Only the rest (the first move of a layer, moves that
+graze an edge or cross a hole) are tested as described, against islands grown on first use.
 """
 
 from __future__ import annotations
