@@ -1,9 +1,10 @@
 """The slicer as named stages: place, layers, regions, toolpaths, program.
 
 Each stage takes the previous stage's output: :func:`slice_layers` (mesh -> sections),
-:func:`layer_regions` (sections -> islands, top/bottom), :func:`plan_islands` (islands ->
-loops, gap fill, infill) and :func:`order_layer` (those -> ordered beads and travel),
-:func:`write_program` (paths -> G-code).
+:func:`layer_regions` (sections -> islands, top/bottom), :func:`plan_batches` (islands ->
+loops, gap fill, infill), :func:`order_layer` (those -> ordered beads and travel) and
+:class:`ProgramWriter` (paths -> G-code). On a large part a forked child does the planning
+while this process orders and writes each layer as soon as its plans arrive.
 """
 
 from __future__ import annotations

@@ -1,9 +1,10 @@
 """Stages 3-5: loops, infill and gap fill of each island, then order and travel per layer.
 
 Planning an island (its loops, gap fill and infill) depends on nothing but the island and the
-layer's settings, so :func:`plan_islands` plans every distinct island of the part once, the
-loop geometry of all of them in a few GEOS calls spread over threads; :func:`order_layer`
-then orders one layer's planned paths from wherever the nozzle is, which chains the layers.
+layer's settings, so every distinct island of the part is planned once (:func:`island_jobs`),
+the loop geometry of many at a time in a few vectorised GEOS calls (:func:`plan_batches`,
+which :func:`plan_islands` runs whole); :func:`order_layer` then orders one layer's planned
+paths from wherever the nozzle is, which chains the layers.
 """
 
 from __future__ import annotations
