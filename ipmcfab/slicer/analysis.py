@@ -10,7 +10,9 @@ from __future__ import annotations
 import contextlib
 import math
 import re
+import warnings
 from collections import Counter
+from collections.abc import Iterable
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -169,30 +171,164 @@ def parse_moves(text: str) -> tuple[Moves, dict[str, Any]]:
     The returned dict has ``max_nozzle_temp_c``, ``max_bed_temp_c`` and, when the header
     gives them, ``filament_diameter_mm``, ``density_g_cm3`` and ``left_out`` (the
     :class:`GcodeInfo` ``left_out_*`` fields as a dict).
+
+    Plain move lines (see :func:`_scan_moves`) are read in bulk; every other line, and every
+    line of a text the scan cannot take, is read one by one (:func:`_read_lines`). Both give
+    the same numbers; positions, extrusion and the heater waits are then worked out from the
+    rows in file order (:func:`_moves_from`).
     """
-    rows: list[tuple[float, ...]] = []
-    facts: dict[str, Any] = {"max_nozzle_temp_c": 0.0, "max_bed_temp_c": 0.0}
-    left_out: dict[str, str] = {}
-    roles: dict[str, int] = {"": 0}
-    role = 0
-    x = y = z = e = 0.0
-    feed = 0.0
+    if "\r" in text:
+        text = text.replace("\r\n", "\n")  # one line break for str.splitlines as well
+    scan = None
+    if not any(c in text for c in _OTHER_BREAKS):
+        with contextlib.suppress(UnicodeEncodeError):  # lone surrogates: line by line
+            data = text.encode()
+            scan = _scan_moves(data)
+    if scan is None:
+        lines = text.splitlines()
+        plain = np.zeros(len(lines), dtype=bool)
+        values = np.full((len(lines), 5), np.nan)
+        record = _read_lines(enumerate(lines))
+    else:
+        starts, ends, plain, values = scan
+        first, last = starts.tolist(), ends.tolist()
+        record = _read_lines(
+            (i, data[first[i] : last[i]].decode()) for i in np.flatnonzero(~plain).tolist()
+        )
+    is_move = plain
+    if record.moves:
+        general = np.array([i for i, *_ in record.moves], dtype=np.int64)
+        values[general] = np.array([words for _, *words in record.moves], dtype=float)
+        is_move = plain.copy()
+        is_move[general] = True
+    return _moves_from(np.flatnonzero(is_move), values[is_move], record)
+
+
+#: Byte classes of a plain move line (:func:`_scan_moves`); X Y Z E F are _AXIS.._AXIS + 4.
+_OTHER, _DIGIT, _DOT, _MINUS, _AXIS, _SPACE, _NEWLINE, _G = 0, 1, 2, 3, 4, 9, 10, 11
+#: Line breaks of ``str.splitlines`` that the scan does not split at (it takes only \n).
+_OTHER_BREAKS = "\r\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029"
+
+
+def _tables() -> tuple[bytes, bytes]:
+    """``bytes.translate`` tables: byte -> its class; 16 * class a + class b -> 1 when b may
+    not follow a in a plain move line."""
+    cls = np.full(256, _OTHER, dtype=np.uint8)
+    cls[ord("0") : ord("9") + 1] = _DIGIT
+    cls[[ord("."), ord("-"), ord(" "), ord("\n"), ord("G")]] = _DOT, _MINUS, _SPACE, _NEWLINE, _G
+    cls[[ord(c) for c in "XYZEF"]] = range(_AXIS, _AXIS + 5)
+    ok = np.zeros((16, 16), dtype=bool)
+    axes = list(range(_AXIS, _AXIS + 5))
+    ok[_SPACE, axes] = True
+    ok[np.ix_(axes, [_DIGIT, _DOT, _MINUS])] = True
+    ok[_MINUS, [_DIGIT, _DOT]] = True
+    ok[_DIGIT, [_DIGIT, _DOT, _SPACE, _NEWLINE]] = True
+    ok[_DOT, _DIGIT] = True
+    ok[_G, _DIGIT] = True
+    ok[_NEWLINE, :] = True  # the next line is judged on its own
+    return cls.tobytes(), (~ok).astype(np.uint8).tobytes()
+
+
+_CLASS_OF, _FAULT = _tables()
+
+
+def _scan_moves(
+    data: bytes,
+) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.bool_], NDArray[np.float64]] | None:
+    """The lines of ``data`` (UTF-8, lines ending in \\n only) and the plain moves among them.
+
+    A plain move is ``G0`` or ``G1`` and then words ``<letter><number>`` one space apart, the
+    letters in the order X Y Z E F (each at most once) and the numbers ``-?[0-9.]*[0-9]``
+    within :data:`MAX_WORD`: the lines slicers write. For them :func:`_words` could only
+    answer what this does, so they are read in bulk.
+
+    Returns (starts, ends, plain, values): byte offsets of each line and of its end, whether
+    it is a plain move, and its X Y Z E F (nan where absent; rows of plain moves only).
+    None for a number like ``1.2.3``: the caller then reads the text line by line.
+    """
+    if not data.endswith(b"\n"):
+        data += b"\n"  # the same lines (str.splitlines), each ending in \n
+    text = np.frombuffer(data, dtype=np.uint8)
+    cls = np.frombuffer(data.translate(_CLASS_OF), dtype=np.uint8)
+    last = len(text) - 1
+    ends = np.flatnonzero(text == ord("\n"))
+    starts = np.concatenate(([0], ends[:-1] + 1))
+    second = text[np.minimum(starts + 1, last)]
+    third = text[np.minimum(starts + 2, last)]
+    plain = (text[starts] == ord("G")) & ((second == ord("0")) | (second == ord("1")))
+    plain &= (third == ord(" ")) | (third == ord("\n"))
+    pairs = cls[:-1] << np.uint8(4)
+    pairs |= cls[1:]
+    faults = np.flatnonzero(np.frombuffer(pairs.tobytes().translate(_FAULT), dtype=np.bool_))
+    plain[np.searchsorted(ends, faults)] = False
+    inside = np.repeat(plain, ends - starts + 1)  # the words of plain lines, G0/G1 left out
+    inside[starts[plain]] = False
+    inside[starts[plain] + 1] = False
+    numeric = inside & (cls - np.uint8(_DIGIT) < 3)  # digits, dots and minus signs
+    letters = np.flatnonzero(inside & (cls - np.uint8(_AXIS) < 5))
+    digits = text * numeric
+    digits += np.uint8(ord(" ")) * ~numeric
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # numpy < 2.3 warns where newer ones raise
+            # the same correctly rounded reading of the digits as float() (PyOS_string_to_double)
+            numbers = np.fromstring(digits.tobytes(), sep=" ")
+    except (ValueError, DeprecationWarning):  # two dots in a number: read line by line
+        return None
+    if len(numbers) != len(letters):  # pragma: no cover - each letter has one number
+        return None
+    line = np.searchsorted(ends, letters)
+    axis = (cls[letters] - np.uint8(_AXIS)).astype(np.intp)
+    disorder = (line[1:] == line[:-1]) & (axis[1:] <= axis[:-1])
+    plain[line[1:][disorder]] = False  # read by the general path, which overwrites the row
+    plain[line[~(np.abs(numbers) <= MAX_WORD)]] = False  # refused by the general path
+    values = np.full((len(starts), 5), np.nan)
+    values.ravel()[line * 5 + axis] = numbers
+    return starts, ends, plain, values
+
+
+@dataclass
+class _Record:
+    """What :func:`_read_lines` found, each item with the index of its line."""
+
+    facts: dict[str, Any]
+    left_out: dict[str, str]
+    roles: dict[str, int]
+    moves: list[tuple[int, float, float, float, float, float]]  # X Y Z E F, nan: absent
+    role_marks: list[tuple[int, int]]
+    tool_marks: list[tuple[int, int]]
+    mode_marks: list[tuple[int, bool, bool]]  # (line, absolute XYZ, absolute E)
+    e_resets: list[tuple[int, float]]
+    heaters: list[tuple[int, str, int, float, bool, float]]  # line, head, tool, C, T given, rate
+    changes: list[tuple[int, int]]  # (tool selected, line)
+
+
+def _read_lines(lines: Iterable[tuple[int, str]]) -> _Record:
+    """Read lines one by one (index, text): everything but the positions and the clock."""
+    nan = math.nan
+    rec = _Record(
+        facts={"max_nozzle_temp_c": 0.0, "max_bed_temp_c": 0.0},
+        left_out={},
+        roles={"": 0},
+        moves=[],
+        role_marks=[],
+        tool_marks=[],
+        mode_marks=[],
+        e_resets=[],
+        heaters=[],
+        changes=[],
+    )
+    facts, roles = rec.facts, rec.roles
     abs_xyz, abs_e = True, True
     tool = 0
-    setpoint: dict[int, float] = {}
-    standby: dict[int, float] = {}
-    waits: dict[int, float] = {}
-    hottest: dict[int, float] = {}
-    heating: dict[int, tuple[float, float]] = {}  # tool -> (clock at the M104 up, degrees)
-    clock = 0.0  # seconds of moves so far, as analyze_gcode counts them
-    changes: list[tuple[int, float]] = []  # (tool selected, z at the change)
-    for number, raw in enumerate(text.splitlines(), start=1):
+    for index, raw in lines:
         line = raw.strip()
         if not line:
             continue
+        number = index + 1
         if line[0] == ";":
             if line.startswith(";TYPE:"):
-                role = roles.setdefault(line[6:].strip(), len(roles))
+                rec.role_marks.append((index, roles.setdefault(line[6:].strip(), len(roles))))
             else:
                 m = _HEADER.match(line)
                 if m:
@@ -201,7 +337,7 @@ def parse_moves(text: str) -> tuple[Moves, dict[str, Any]]:
                         facts.setdefault(key, float(m.group(2)))
                 m = _LEFT_OUT.match(line)
                 if m:
-                    left_out.setdefault(m.group(1), m.group(2).strip())
+                    rec.left_out.setdefault(m.group(1), m.group(2).strip())
                 m = _TOOL_HEADER.match(line)
                 if m:
                     facts.setdefault(m.group(1), m.group(2))
@@ -209,34 +345,27 @@ def parse_moves(text: str) -> tuple[Moves, dict[str, Any]]:
         code = line.split(";", 1)[0].upper()
         head = code.split(None, 1)[0] if code else ""
         if head in ("G0", "G1"):
-            words = _words(code[len(head) :], number)
-            nx = words["X"] + (0 if abs_xyz else x) if "X" in words else x
-            ny = words["Y"] + (0 if abs_xyz else y) if "Y" in words else y
-            nz = words["Z"] + (0 if abs_xyz else z) if "Z" in words else z
-            de = 0.0
-            if "E" in words:
-                value = words["E"]
-                de = value - e if abs_e else value
-                e = value if abs_e else e + value
-            if "F" in words:
-                feed = words["F"] / 60.0
-            rows.append((x, y, z, nx, ny, nz, de, feed, role, tool))
-            if feed > 0:
-                step = math.dist((x, y, z), (nx, ny, nz)) or abs(de)
-                clock += step / feed
-            x, y, z = nx, ny, nz
+            w = _words(code[len(head) :], number)
+            rec.moves.append(
+                (
+                    index,
+                    w.get("X", nan),
+                    w.get("Y", nan),
+                    w.get("Z", nan),
+                    w.get("E", nan),
+                    w.get("F", nan),
+                )
+            )
         elif head == "G92":
             words = _words(code[3:], number)
             if "E" in words:
-                e = words["E"]
-        elif head == "G90":
-            abs_xyz, abs_e = True, True
-        elif head == "G91":
-            abs_xyz, abs_e = False, False
-        elif head == "M82":
-            abs_e = True
-        elif head == "M83":
-            abs_e = False
+                rec.e_resets.append((index, words["E"]))
+        elif head in ("G90", "G91", "M82", "M83"):
+            if head in ("G90", "G91"):
+                abs_xyz = abs_e = head == "G90"
+            else:
+                abs_e = head == "M82"
+            rec.mode_marks.append((index, abs_xyz, abs_e))
         elif head in ("M104", "M109", "M140", "M190"):
             words = _words(code[len(head) :], number)
             temp = words.get("S", words.get("R", 0.0))
@@ -244,45 +373,182 @@ def parse_moves(text: str) -> tuple[Moves, dict[str, Any]]:
             facts[key] = max(facts[key], temp)
             if head in ("M104", "M109"):
                 which = int(words.get("T", tool))
-                rate = _rate(facts)
-                rise = max(0.0, temp - setpoint.get(which, temp))
-                if head == "M109":
-                    # degrees still to climb: a preheat (an M104 up, earlier) has had time
-                    start, climb = heating.pop(which, (clock, 0.0))
-                    left = max(0.0, climb - rate * (clock - start)) if rate > 0 else climb
-                    waits[which] = waits.get(which, 0.0) + max(rise, left)
-                elif rise > 0:
-                    heating[which] = (clock, rise)
-                elif "T" in words and 0 < temp < hottest.get(which, 0.0):
-                    standby[which] = min(standby.get(which, temp), temp)
-                setpoint[which] = temp
-                hottest[which] = max(hottest.get(which, 0.0), temp)
+                rec.heaters.append((index, head, which, temp, "T" in words, _rate(facts)))
         elif _TOOL.match(head):
             new = int(head[1:])
             if new != tool:
-                changes.append((new, z))
+                rec.changes.append((new, index))
             tool = new
-    arr = np.array(rows, dtype=float).reshape(-1, 10)
+            rec.tool_marks.append((index, tool))
+    return rec
+
+
+def _at(
+    rows: NDArray[np.intp], marks: list[tuple[Any, ...]], column: int, initial: Any
+) -> NDArray[Any]:
+    """(n,) the value a mark set (column of the last mark before each row's line), else initial."""
+    if not marks:
+        return np.full(len(rows), initial)
+    where = np.array([m[0] for m in marks], dtype=np.int64)
+    value = np.array([m[column] for m in marks])
+    k = np.searchsorted(where, rows) - 1
+    return np.where(k >= 0, value[k], initial)
+
+
+def _fill(
+    values: NDArray[np.float64], given: NDArray[np.bool_], initial: float
+) -> NDArray[np.float64]:
+    """(n,) each row's value, or the last given one before it (initial before the first)."""
+    last = np.where(given, np.arange(len(values)), -1)
+    np.maximum.accumulate(last, out=last)
+    return np.where(last >= 0, values[last], initial)
+
+
+def _axis(given: NDArray[np.float64], absolute: NDArray[np.bool_]) -> NDArray[np.float64]:
+    """(n,) one coordinate after each move from the words given (nan: absent) and the mode.
+
+    Absolute: the number (+ 0, so -0 reads 0, as the general path adds it). Relative: added
+    to the position in file order, the same float additions as one at a time.
+    """
+    present = ~np.isnan(given)
+    if absolute.all():
+        return _fill(given + 0.0, present, 0.0)
+    reached = given + 0.0
+    cuts = np.flatnonzero(np.diff(absolute)) + 1
+    position = 0.0
+    for a, b in zip(np.r_[0, cuts], np.r_[cuts, len(given)], strict=True):
+        mine = np.flatnonzero(present[a:b]) + a
+        if not len(mine):
+            continue
+        if not absolute[a]:
+            reached[mine] = np.cumsum(np.r_[position, given[mine]])[1:]
+        position = float(reached[mine[-1]])
+    return _fill(reached, present, 0.0)
+
+
+def _extrusion(
+    given: NDArray[np.float64],
+    absolute: NDArray[np.bool_],
+    rows: NDArray[np.intp],
+    resets: list[tuple[int, float]],
+) -> NDArray[np.float64]:
+    """(n,) extruder step of each move (mm) from its E word (nan: absent), mode and G92 resets.
+
+    Relative: the word. Absolute: the word less the extruder position before it, which the
+    last absolute word, G92 or run of relative words (added in file order) left.
+    """
+    present = ~np.isnan(given)
+    de = np.where(present, given, 0.0)
+    if not (present & absolute).any():
+        return de
+    moved = np.flatnonzero(present)
+    where = np.r_[rows[moved], [i for i, _ in resets]]
+    order = np.argsort(where, kind="stable")
+    value = np.r_[given[moved], [e for _, e in resets]][order]
+    kind = np.r_[absolute[moved].astype(np.int8), np.full(len(resets), 2, np.int8)][order]
+    after = value.copy()  # extruder position after each event; relative runs added up below
+    relative = kind == 0
+    cuts = np.flatnonzero(np.diff(relative.astype(np.int8))) + 1
+    for a, b in zip(np.r_[0, cuts], np.r_[cuts, len(kind)], strict=True):
+        if relative[a]:
+            start = after[a - 1] if a > 0 else 0.0
+            after[a:b] = np.cumsum(np.r_[start, value[a:b]])[1:]
+    before = np.r_[0.0, after[:-1]]
+    step = np.where(kind == 1, value - before, value)
+    back = np.argsort(order, kind="stable")[: len(moved)]
+    de[moved] = step[back]
+    return de
+
+
+def _moves_from(
+    rows: NDArray[np.intp], words: NDArray[np.float64], rec: _Record
+) -> tuple[Moves, dict[str, Any]]:
+    """:class:`Moves` and the facts, from every move's line index and X Y Z E F words."""
+    abs_xyz = _at(rows, rec.mode_marks, 1, True).astype(bool)
+    abs_e = _at(rows, rec.mode_marks, 2, True).astype(bool)
+    x1, y1, z1 = (_axis(words[:, k], abs_xyz) for k in range(3))
+    de = _extrusion(words[:, 3], abs_e, rows, rec.e_resets)
+    feed_mm_s = _fill(words[:, 4] / 60.0, ~np.isnan(words[:, 4]), 0.0)
     moves = Moves(
-        x0=arr[:, 0],
-        y0=arr[:, 1],
-        z0=arr[:, 2],
-        x1=arr[:, 3],
-        y1=arr[:, 4],
-        z1=arr[:, 5],
-        de=arr[:, 6],
-        feed_mm_s=arr[:, 7],
-        role=arr[:, 8].astype(np.int64),
-        roles=tuple(sorted(roles, key=roles.__getitem__)),
-        tool=arr[:, 9].astype(np.int64),
+        x0=np.r_[0.0, x1[:-1]],
+        y0=np.r_[0.0, y1[:-1]],
+        z0=np.r_[0.0, z1[:-1]],
+        x1=x1,
+        y1=y1,
+        z1=z1,
+        de=de,
+        feed_mm_s=feed_mm_s,
+        role=_at(rows, rec.role_marks, 1, 0).astype(np.int64),
+        roles=tuple(sorted(rec.roles, key=rec.roles.__getitem__)),
+        tool=_at(rows, rec.tool_marks, 1, 0).astype(np.int64),
     )
-    facts["tool_changes"] = changes
-    facts["standby"] = standby
-    facts["reheat_rise_c"] = waits
-    facts["tool_max_c"] = hottest
-    if left_out:
-        facts["left_out"] = _left_out(left_out)
+    facts = rec.facts
+    facts["tool_changes"] = [
+        (new, float(z1[k - 1]) if k else 0.0)
+        for new, k in zip(
+            [new for new, _ in rec.changes],
+            np.searchsorted(rows, [i for _, i in rec.changes]).tolist(),
+            strict=True,
+        )
+    ]
+    facts["standby"], facts["reheat_rise_c"], facts["tool_max_c"] = _heaters(
+        rec.heaters, _Clock(moves, rows)
+    )
+    if rec.left_out:
+        facts["left_out"] = _left_out(rec.left_out)
     return moves, facts
+
+
+class _Clock:
+    """Seconds of moves before a line, summed in file order as the move times are."""
+
+    def __init__(self, moves: Moves, rows: NDArray[np.intp]) -> None:
+        self.moves, self.rows = moves, rows
+        self.sums: list[float] = []  # running sum after each move, as far as asked
+
+    def before(self, line: int) -> float:
+        k = int(np.searchsorted(self.rows, line))
+        done = len(self.sums)
+        if k > done:
+            m = self.moves
+            start = np.column_stack((m.x0[done:k], m.y0[done:k], m.z0[done:k])).tolist()
+            end = np.column_stack((m.x1[done:k], m.y1[done:k], m.z1[done:k])).tolist()
+            step = np.array(list(map(math.dist, start, end)), dtype=float)
+            step = np.where(step != 0, step, np.abs(m.de[done:k]))
+            feed = m.feed_mm_s[done:k]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                term = np.where(feed > 0, step / feed, 0.0)
+            self.sums += np.cumsum(np.r_[self.sums[-1] if done else 0.0, term])[1:].tolist()
+        return self.sums[k - 1] if k else 0.0
+
+
+def _heaters(
+    heaters: list[tuple[int, str, int, float, bool, float]], clock: _Clock
+) -> tuple[dict[int, float], dict[int, float], dict[int, float]]:
+    """(standby, reheat rise, hottest) per tool from the M104/M109 commands in file order.
+
+    A wait (M109) climbs what is left of a preheat (an M104 up, earlier) after the moves
+    between them at the header's heating rate, or the rise over the last set point.
+    """
+    setpoint: dict[int, float] = {}
+    standby: dict[int, float] = {}
+    waits: dict[int, float] = {}
+    hottest: dict[int, float] = {}
+    heating: dict[int, tuple[float, float]] = {}  # tool -> (clock at the M104 up, degrees)
+    for line, head, which, temp, named, rate in heaters:
+        rise = max(0.0, temp - setpoint.get(which, temp))
+        if head == "M109":
+            now = clock.before(line)
+            start, climb = heating.pop(which, (now, 0.0))
+            left = max(0.0, climb - rate * (now - start)) if rate > 0 else climb
+            waits[which] = waits.get(which, 0.0) + max(rise, left)
+        elif rise > 0:
+            heating[which] = (clock.before(line), rise)
+        elif named and 0 < temp < hottest.get(which, 0.0):
+            standby[which] = min(standby.get(which, temp), temp)
+        setpoint[which] = temp
+        hottest[which] = max(hottest.get(which, 0.0), temp)
+    return standby, waits, hottest
 
 
 def _left_out(values: dict[str, str]) -> dict[str, Any] | None:
