@@ -470,9 +470,9 @@ def _moves_from(
     de = _extrusion(words[:, 3], abs_e, rows, rec.e_resets)
     feed_mm_s = _fill(words[:, 4] / 60.0, ~np.isnan(words[:, 4]), 0.0)
     moves = Moves(
-        x0=np.r_[0.0, x1[:-1]],
-        y0=np.r_[0.0, y1[:-1]],
-        z0=np.r_[0.0, z1[:-1]],
+        x0=np.r_[0.0, x1][:-1],
+        y0=np.r_[0.0, y1][:-1],
+        z0=np.r_[0.0, z1][:-1],
         x1=x1,
         y1=y1,
         z1=z1,
