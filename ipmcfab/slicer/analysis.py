@@ -63,6 +63,8 @@ _HEADER = re.compile(
 #: ipmcfab's two-tool header: ``; tool_density_g_cm3 = 0:2,1:2.15`` and the heating rate.
 _TOOL_HEADER = re.compile(r"^;\s*(tool_density_g_cm3|heat_rate_c_per_s)\s*=\s*(\S+)")
 _TOOL = re.compile(r"^T(\d+)$")
+#: A comment that may be one of the three headers above (the rest are skipped unread).
+_ANY_HEADER = re.compile(r";\s*(?:filament_d|density_g|left_out_|tool_density|heat_rate)")
 
 
 @dataclass(frozen=True)
@@ -191,9 +193,12 @@ def parse_moves(text: str) -> tuple[Moves, dict[str, Any]]:
         record = _read_lines(enumerate(lines))
     else:
         starts, ends, plain, values = scan
-        first, last = starts.tolist(), ends.tolist()
+        others = np.flatnonzero(~plain)
         record = _read_lines(
-            (i, data[first[i] : last[i]].decode()) for i in np.flatnonzero(~plain).tolist()
+            (i, data[a:b].decode())
+            for i, a, b in zip(
+                others.tolist(), starts[others].tolist(), ends[others].tolist(), strict=True
+            )
         )
     is_move = plain
     if record.moves:
@@ -329,7 +334,7 @@ def _read_lines(lines: Iterable[tuple[int, str]]) -> _Record:
         if line[0] == ";":
             if line.startswith(";TYPE:"):
                 rec.role_marks.append((index, roles.setdefault(line[6:].strip(), len(roles))))
-            else:
+            elif _ANY_HEADER.match(line):
                 m = _HEADER.match(line)
                 if m:
                     key = "density_g_cm3" if "density" in m.group(1) else "filament_diameter_mm"
@@ -416,12 +421,12 @@ def _axis(given: NDArray[np.float64], absolute: NDArray[np.bool_]) -> NDArray[np
     reached = given + 0.0
     cuts = np.flatnonzero(np.diff(absolute)) + 1
     position = 0.0
-    for a, b in zip(np.r_[0, cuts], np.r_[cuts, len(given)], strict=True):
+    for a, b in zip(_after(0, cuts), _after(cuts, len(given)), strict=True):
         mine = np.flatnonzero(present[a:b]) + a
         if not len(mine):
             continue
         if not absolute[a]:
-            reached[mine] = np.cumsum(np.r_[position, given[mine]])[1:]
+            reached[mine] = np.cumsum(_after(position, given[mine]))[1:]
         position = float(reached[mine[-1]])
     return _fill(reached, present, 0.0)
 
@@ -442,22 +447,29 @@ def _extrusion(
     if not (present & absolute).any():
         return de
     moved = np.flatnonzero(present)
-    where = np.r_[rows[moved], [i for i, _ in resets]]
-    order = np.argsort(where, kind="stable")
-    value = np.r_[given[moved], [e for _, e in resets]][order]
-    kind = np.r_[absolute[moved].astype(np.int8), np.full(len(resets), 2, np.int8)][order]
-    after = value.copy()  # extruder position after each event; relative runs added up below
+    reset_at = np.array([i for i, _ in resets], dtype=np.intp)
+    # the E words and the resets in file order (they are on different lines)
+    at_move = np.arange(len(moved)) + np.searchsorted(reset_at, rows[moved])
+    at_reset = np.arange(len(reset_at)) + np.searchsorted(rows[moved], reset_at)
+    value = np.empty(len(moved) + len(reset_at))
+    value[at_move] = given[moved]
+    value[at_reset] = [e for _, e in resets]
+    kind = np.full(len(value), 2, dtype=np.int8)  # 0 relative word, 1 absolute word, 2 reset
+    kind[at_move] = absolute[moved]
+    after = value.copy()  # extruder position after each; runs of relative words added up
     relative = kind == 0
     cuts = np.flatnonzero(np.diff(relative.astype(np.int8))) + 1
-    for a, b in zip(np.r_[0, cuts], np.r_[cuts, len(kind)], strict=True):
+    for a, b in zip(_after(0, cuts), _after(cuts, len(kind)), strict=True):
         if relative[a]:
-            start = after[a - 1] if a > 0 else 0.0
-            after[a:b] = np.cumsum(np.r_[start, value[a:b]])[1:]
-    before = np.r_[0.0, after[:-1]]
-    step = np.where(kind == 1, value - before, value)
-    back = np.argsort(order, kind="stable")[: len(moved)]
-    de[moved] = step[back]
+            after[a:b] = np.cumsum(_after(after[a - 1] if a > 0 else 0.0, value[a:b]))[1:]
+    step = np.where(kind == 1, value - _after(0.0, after[:-1]), value)
+    de[moved] = step[at_move]
     return de
+
+
+def _after(head: Any, tail: Any) -> NDArray[Any]:
+    """head and then tail, as one array (either may be a number or an array)."""
+    return np.concatenate((np.atleast_1d(head), np.atleast_1d(tail)))
 
 
 def _moves_from(
@@ -470,9 +482,9 @@ def _moves_from(
     de = _extrusion(words[:, 3], abs_e, rows, rec.e_resets)
     feed_mm_s = _fill(words[:, 4] / 60.0, ~np.isnan(words[:, 4]), 0.0)
     moves = Moves(
-        x0=np.r_[0.0, x1][:-1],
-        y0=np.r_[0.0, y1][:-1],
-        z0=np.r_[0.0, z1][:-1],
+        x0=_after(0.0, x1[:-1]) if len(x1) else x1,
+        y0=_after(0.0, y1[:-1]) if len(y1) else y1,
+        z0=_after(0.0, z1[:-1]) if len(z1) else z1,
         x1=x1,
         y1=y1,
         z1=z1,
@@ -518,7 +530,7 @@ class _Clock:
             feed = m.feed_mm_s[done:k]
             with np.errstate(divide="ignore", invalid="ignore"):
                 term = np.where(feed > 0, step / feed, 0.0)
-            self.sums += np.cumsum(np.r_[self.sums[-1] if done else 0.0, term])[1:].tolist()
+            self.sums += np.cumsum(_after(self.sums[-1] if done else 0.0, term))[1:].tolist()
         return self.sums[k - 1] if k else 0.0
 
 
