@@ -617,8 +617,8 @@ def analyze_gcode(
     # Distinct values by sorting or sets, here and below: np.unique imports numpy.ma (9 ms of
     # every command that reads G-code, measured).
     layers = int(np.count_nonzero(np.diff(np.sort(z_print)))) + 1 if len(z_print) else 0
-    reached = np.column_stack([moves.x1, moves.y1, moves.z1])
-    lo, hi = reached.min(axis=0), reached.max(axis=0)
+    reached = (moves.x1, moves.y1, moves.z1)
+    lo, hi = [a.min() for a in reached], [a.max() for a in reached]
     filament = float(moves.de.sum())
     retract = (moves.de < 0) & (xy == 0)
     part = float(moves.de[~moves.auxiliary & (xy > 0)].sum()) * area
@@ -679,6 +679,8 @@ def _tool_infos(
 ) -> tuple[ToolInfo, ...] | None:
     """Per-tool figures of a program that selects more than one tool, else None."""
     assert moves.tool is not None
+    if not facts["tool_changes"] and (moves.tool.min() == moves.tool.max()):
+        return None  # no change of tool: every move is T0's (analyze_gcode has moves)
     used = sorted(set(moves.tool.tolist()) | {c for c, _ in facts["tool_changes"]})
     if len(used) < 2:
         return None
