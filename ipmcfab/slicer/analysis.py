@@ -243,7 +243,7 @@ def _scan_moves(
     """The lines of ``data`` (UTF-8, lines ending in \\n only) and the plain moves among them.
 
     A plain move is ``G0`` or ``G1`` and then words ``<letter><number>`` one space apart, the
-    letters in the order X Y Z E F (each at most once) and the numbers ``-?[0-9.]*[0-9]``
+    letters X Y Z E F (each at most once, in any order) and the numbers ``-?[0-9.]*[0-9]``
     within :data:`MAX_WORD`: the lines slicers write. For them :func:`_words` could only
     answer what this does, so they are read in bulk.
 
@@ -284,8 +284,11 @@ def _scan_moves(
         return None
     line = np.searchsorted(ends, letters)
     axis = (cls[letters] - np.uint8(_AXIS)).astype(np.intp)
-    disorder = (line[1:] == line[:-1]) & (axis[1:] <= axis[:-1])
-    plain[line[1:][disorder]] = False  # read by the general path, which overwrites the row
+    if len(line):  # a letter twice in a line: the general path (the last wins) rewrites the row
+        first = np.flatnonzero(np.concatenate(([True], line[1:] != line[:-1])))
+        bits = np.left_shift(1, axis)
+        twice = np.add.reduceat(bits, first) != np.bitwise_or.reduceat(bits, first)
+        plain[line[first[twice]]] = False
     plain[line[~(np.abs(numbers) <= MAX_WORD)]] = False  # refused by the general path
     values = np.full((len(starts), 5), np.nan)
     values.ravel()[line * 5 + axis] = numbers

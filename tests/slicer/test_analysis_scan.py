@@ -132,8 +132,9 @@ ODD_NUMBER = st.sampled_from(["5.", "1e-3", "2.5E2", "+3", "1_0", "abc", "", "1.
 @st.composite
 def move_line(draw: st.DrawFn) -> str:
     letters = draw(st.lists(st.sampled_from("XYZEF"), unique=True, max_size=5))
-    if draw(st.integers(0, 2)):  # most lines plain: canonical order, single spaces
-        letters.sort(key="XYZEF".index)
+    if draw(st.integers(0, 2)):  # most lines plain: each letter once, single spaces
+        if draw(st.booleans()):
+            letters.sort(key="XYZEF".index)  # as slicers order them
         words = [f"{a}{draw(PLAIN_NUMBER)}" for a in letters]
         return " ".join([draw(st.sampled_from(["G1", "G0"])), *words])
     words = [
@@ -205,15 +206,16 @@ def test_plain_lines_are_read_in_bulk() -> None:
     (were it to take none, the comparison above would not test it)."""
     from ipmcfab.slicer.analysis import _scan_moves
 
-    lines = ["G1 X1.5 Y-2 E.25", "G0 F3600", "G1", "G1 Y1 X2", "g1 X1", "G1 X1 ;c",
-             "G1  X1", "G1 X5.", "G1 X1e3", "G1 X2000000", ";TYPE:x", "G10 X1",
+    lines = ["G1 X1.5 Y-2 E.25", "G0 F3600", "G1", "G1 F60 Y1 X2", "g1 X1", "G1 X1 ;c",
+             "G1  X1", "G1 X5.", "G1 X1e3", "G1 X2000000", ";TYPE:x", "G10 X1", "G1 X1 Y2 X3",
              "G1 X-0.000 Z3 F60"]  # fmt: skip
     scan = _scan_moves("\n".join(lines).encode())
     assert scan is not None
     _, _, plain, values = scan
-    assert plain.tolist() == [True, True, True] + [False] * 9 + [True]
+    assert plain.tolist() == [True] * 4 + [False] * 9 + [True]
+    assert values[3, [0, 1, 4]].tolist() == [2.0, 1.0, 60.0] and np.isnan(values[3, 2:4]).all()
     assert values[0, [0, 1, 3]].tolist() == [1.5, -2.0, 0.25] and np.isnan(values[0, [2, 4]]).all()
-    assert math.copysign(1, values[12, 0]) == -1 and values[12, 2] == 3 and values[12, 4] == 60
+    assert math.copysign(1, values[13, 0]) == -1 and values[13, 2] == 3 and values[13, 4] == 60
 
 
 @pytest.mark.parametrize(
