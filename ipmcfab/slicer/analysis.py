@@ -179,13 +179,12 @@ def parse_moves(text: str) -> tuple[Moves, dict[str, Any]]:
     the same numbers; positions, extrusion and the heater waits are then worked out from the
     rows in file order (:func:`_moves_from`).
     """
-    if "\r" in text:
-        text = text.replace("\r\n", "\n")  # one line break for str.splitlines as well
+    if any(c in text for c in _OTHER_BREAKS):
+        text = "\n".join(text.splitlines())  # the same lines, split at \n only
     scan = None
-    if not any(c in text for c in _OTHER_BREAKS):
-        with contextlib.suppress(UnicodeEncodeError):  # lone surrogates: line by line
-            data = text.encode()
-            scan = _scan_moves(data)
+    with contextlib.suppress(UnicodeEncodeError):  # lone surrogates: line by line
+        data = text.encode()
+        scan = _scan_moves(data)
     if scan is None:
         lines = text.splitlines()
         plain = np.zeros(len(lines), dtype=bool)

@@ -195,6 +195,8 @@ def programs(draw: st.DrawFn) -> str:
 @example("; heat_rate_c_per_s = 2\nM104 S200 T1\nG1 X10 F600\nT1\nM109 S200 T1\nG1 X0\n")
 # a preheat, then 30 s of extruding in place before the wait: 100 - 2 * 30 C left to climb
 @example("; heat_rate_c_per_s = 2\nM104 S100 T1\nM104 S200 T1\nM83\nG1 E30 F60\nM109 S200 T1\n")
+@example("G1 X1.2.3 Y1\nG1 X2\n")  # a word that is no number is ignored, as firmware does
+@example("G1 X1\n; \ud800\nG1 X2\n")  # a lone surrogate (no UTF-8): read line by line
 @example("G1 X1\rG1 X2\n")  # a lone carriage return breaks the line too
 @example("G1 X1 ; \u00b0C\nG1 X2\u2028G1 X3\n")  # non-ASCII text and a Unicode line break
 def test_bulk_reading_matches_line_by_line(text: str) -> None:
