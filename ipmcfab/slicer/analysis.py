@@ -179,6 +179,8 @@ def parse_moves(text: str) -> tuple[Moves, dict[str, Any]]:
     the same numbers; positions, extrusion and the heater waits are then worked out from the
     rows in file order (:func:`_moves_from`).
     """
+    if "\r\n" in text:
+        text = text.replace("\r\n", "\n")  # the same lines (str.splitlines)
     if any(c in text for c in _OTHER_BREAKS):
         text = "\n".join(text.splitlines())  # the same lines, split at \n only
     scan = None
