@@ -17,7 +17,6 @@ import json
 import math
 import re
 import sys
-import time
 import warnings
 from collections.abc import Iterator
 from typing import Any
@@ -36,9 +35,6 @@ __all__ = ["app", "USER_ERROR", "fail", "print_json", "progress_bar"]
 
 #: Exit status for anything the user can fix.
 USER_ERROR = 2
-#: Shortest time between two redraws of a progress bar (s). assumption: ten a second looks
-#: smooth and costs nothing next to the work it reports.
-REDRAW_S = 0.1
 
 #: click's UsageError (a bad option value, a missing argument), reached through typer's public
 #: BadParameter, its subclass: typer vendors click and exports no UsageError of its own.
@@ -219,25 +215,13 @@ def progress_bar(description: str, enabled: bool = True) -> Iterator[ProgressCal
     console = _stderr_console()
     # A bar on a non-terminal stderr (a pipe, a test runner) would leave a blank line there
     # and break the one-line rule for errors; draw it only for a person at a terminal.
-    # Redrawn from the updates, at most every REDRAW_S, not by rich's refresh thread: a slice
-    # forks a planner only while no other Python thread runs (ipmcfab.slicer.forks).
     with Progress(
-        *columns,
-        transient=True,
-        console=console,
-        disable=not console.is_terminal,
-        auto_refresh=False,
+        *columns, transient=True, console=console, disable=not console.is_terminal
     ) as bar:
         task: TaskID = bar.add_task(description, total=None)
-        drawn = -math.inf
 
         def update(done: int, total: int, label: str) -> None:
-            nonlocal drawn
             bar.update(task, completed=done, total=total, description=label or description)
-            now = time.monotonic()
-            if now - drawn >= REDRAW_S or done == total:
-                bar.refresh()
-                drawn = now
 
         yield update
 

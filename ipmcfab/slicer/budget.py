@@ -24,9 +24,7 @@ __all__ = ["estimate_bytes", "check_budget", "MAX_MEMORY_BYTES", "BYTES_PER_PATH
 MAX_MEMORY_BYTES = 2 * 1024**3
 #: Memory per mm of extruded path (bytes), measured: the peak RSS of slicing a 20 mm sphere
 #: rose by 33 MB at 0.1 mm layers (98 m of path) and 59 MB at 0.05 mm (190 m); 26 MB / 93 m.
-#: The forked planner (ipmcfab.slicer.forks) holds 11 MB of its own at 0.1 mm and 15 MB at
-#: 0.05 mm (private pages, measured): 4 MB / 93 m more, 45 bytes/mm. 280 + 45, rounded up.
-BYTES_PER_PATH_MM = 330.0
+BYTES_PER_PATH_MM = 280.0
 #: Memory per layer beyond its paths (bytes), measured the same way on a 2 x 2 x 60 mm
 #: column: 11 MB at 0.1 mm (600 layers), 21 MB at 0.04 mm (1500 layers), less the path's share.
 BYTES_PER_LAYER = 9000.0

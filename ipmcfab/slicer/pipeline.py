@@ -1,16 +1,13 @@
 """The slicer as named stages: place, layers, regions, toolpaths, program.
 
 Each stage takes the previous stage's output: :func:`slice_layers` (mesh -> sections),
-:func:`layer_regions` (sections -> islands, top/bottom), :func:`plan_batches` (islands ->
+:func:`layer_regions` (sections -> islands, top/bottom), :func:`plan_islands` (islands ->
 loops, gap fill, infill), :func:`order_layer` (those -> ordered beads and travel) and
-:class:`ProgramWriter` (paths -> G-code). On a large part a forked child does the planning
-while this process orders and writes each layer as soon as its plans arrive.
+:class:`ProgramWriter` (paths -> G-code, a layer at a time).
 """
 
 from __future__ import annotations
 
-import functools
-import math
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import TYPE_CHECKING
@@ -23,7 +20,6 @@ from ipmcfab.errors import MeshError, PrintabilityError
 from ipmcfab.geometry.part import Part
 from ipmcfab.progress import ProgressCallback, report
 from ipmcfab.slicer.budget import check_budget
-from ipmcfab.slicer.forks import forked_stream
 from ipmcfab.slicer.layers import slice_layers
 from ipmcfab.slicer.leftout import LeftOut, left_out
 from ipmcfab.slicer.meshes import SolidMesh
@@ -31,13 +27,7 @@ from ipmcfab.slicer.paths import LayerPaths
 from ipmcfab.slicer.program import ProgramWriter, prime_line_mm
 from ipmcfab.slicer.regions import layer_regions
 from ipmcfab.slicer.settings import SliceSettings, check_compatible
-from ipmcfab.slicer.toolpaths import (
-    IslandJobs,
-    IslandPlan,
-    island_jobs,
-    order_layer,
-    plan_batches,
-)
+from ipmcfab.slicer.toolpaths import order_layer, plan_islands
 from ipmcfab.specs.materials import Material
 from ipmcfab.specs.printer import Printer
 
@@ -48,19 +38,6 @@ __all__ = ["SliceResult", "SliceStats", "slice_part", "place_on_bed"]
 
 #: Shortest segment written (mm); see ExtrusionPath.without_short_segments.
 MIN_SEGMENT_MM = 0.1
-
-#: Fewest island vertices (summed over a part's distinct islands) worth a forked planner.
-#: measured (benchmarks/slicer.py, docs/slicer.md): below it the fork, the pickled plans and
-#: the wait for the first batch cost more than the planning the child takes off this process.
-FORK_MIN_VERTICES = 4000
-#: Island vertices per batch a forked planner sends. measured, as above: smaller batches let
-#: the ordering start sooner but cost more GEOS calls and pickles.
-STREAM_BATCH_VERTICES = 2000
-
-
-def _vertices(jobs: IslandJobs) -> int:
-    """Vertices of all the distinct islands to plan."""
-    return int(sum(shapely.get_num_coordinates(isl) for isl, _ in jobs.todo))
 
 
 @dataclass(frozen=True)
@@ -159,17 +136,13 @@ def slice_part(
     progress: ProgressCallback | None = None,
     threads: int | None = None,
     strict: bool = False,
-    fork: bool | None = None,
 ) -> SliceResult:
     """Slice a part (or a bare watertight mesh, mm) into G-code for ``printer``.
 
     part_or_mesh : a Part, a trimesh, or a :class:`SolidMesh` (already known to be closed).
 
-    fork : plan the islands in a forked child while this process orders and writes the layers
-    (:mod:`~ipmcfab.slicer.forks`; only where a fork is safe). Default: when the part is
-    large enough to repay the fork (:data:`FORK_MIN_VERTICES`). threads : planning threads
-    when this process plans alone (default: the CPUs available, up to four). The G-code
-    depends on neither. strict : refuse a part with any feature narrower than the minimum bead
+    threads : planning threads (default: the CPUs available, up to four); the G-code does not
+    depend on it. strict : refuse a part with any feature narrower than the minimum bead
     instead of leaving that feature out (``SliceResult.left_out`` says what was).
 
     Raises :class:`MeshError` for a mesh that is not a closed solid, :class:`PrintabilityError`
@@ -202,59 +175,17 @@ def slice_part(
     width = settings.width_mm(nozzle)
     position = prime_line_mm(settings)[-1] if settings.prime_length_mm > 0 else np.zeros(2)
     beads = (settings.min_bead_mm(nozzle), settings.max_bead_mm(nozzle), nozzle)
-    jobs = island_jobs(regions, settings, width)
-    if fork is None:
-        fork = len(regions) > 1 and _vertices(jobs) >= FORK_MIN_VERTICES
-    # Forked, a child plans the islands in batches while this process orders and writes the
-    # layers whose plans have come; alone, this process plans them all at once on threads.
-    produce = functools.partial(
-        plan_batches,
-        jobs.todo,
-        settings,
-        width,
-        beads,
-        threads=1 if fork else threads,
-        progress=None if fork else progress,
-        batch_vertices=STREAM_BATCH_VERTICES if fork else math.inf,
-    )
     first = (
         (float(regions[0].top_z_mm), float(regions[0].height_mm))
         if regions
         else (settings.first_layer_mm(), settings.first_layer_mm())
     )
     program = ProgramWriter(name, material, printer, settings, first)
-    plans: list[IslandPlan] = []
-    layer_plans: list[list[IslandPlan]] = []
-    planned: list[LayerPaths] = []
-    # A layer whose islands have the very plans of an earlier layer's, entered from the same
-    # point, is ordered the same: a prism's layers repeat every second layer (the infill turns).
-    ordered: dict[tuple[object, ...], LayerPaths] = {}
-    with forked_stream(produce, fork) as batches:
-        for i, reg in enumerate(regions):
-            while len(plans) < jobs.known[i]:
-                plans.extend(next(batches))
-            plan = [plans[k] for k in jobs.index[i]]
-            layer_plans.append(plan)
-            key = (*map(id, plan), np.asarray(position, dtype=float).tobytes())
-            if key not in ordered:
-                lp = order_layer(reg, plan, settings, width, position)
-                paths = tuple(p.without_short_segments(MIN_SEGMENT_MM) for p in lp.paths)
-                ordered[key] = LayerPaths(
-                    lp.index, lp.top_z_mm, lp.height_mm, paths, lp.travels, lp.hops
-                )
-            same = ordered[key]
-            lp = LayerPaths(
-                reg.index, reg.top_z_mm, reg.height_mm, same.paths, same.travels, same.hops
-            )
-            planned.append(lp)
-            program.layer(lp)
-            if lp.paths:
-                position = lp.paths[-1].end
-            report(progress, i + 1, len(regions), "ordering paths")
+    plans = plan_islands(regions, settings, width, beads, threads, progress)
     lost = left_out(
         [
             (reg.index, reg.height_mm, shapely.union_all([p.lost for p in plan]))
-            for reg, plan in zip(regions, layer_plans, strict=True)
+            for reg, plan in zip(regions, plans, strict=True)
             if any(not p.lost.is_empty for p in plan)
         ],
         beads[0],
@@ -262,6 +193,25 @@ def slice_part(
     )
     if lost is not None and strict:
         raise PrintabilityError(f"{lost.warning(name)} (refused: strict)", field="strict")
+    planned: list[LayerPaths] = []
+    # A layer whose islands have the very plans of an earlier layer's, entered from the same
+    # point, is ordered the same: a prism's layers repeat every second layer (the infill turns).
+    ordered: dict[tuple[object, ...], LayerPaths] = {}
+    for i, (reg, plan) in enumerate(zip(regions, plans, strict=True)):
+        key = (*map(id, plan), np.asarray(position, dtype=float).tobytes())
+        if key not in ordered:
+            lp = order_layer(reg, plan, settings, width, position)
+            paths = tuple(p.without_short_segments(MIN_SEGMENT_MM) for p in lp.paths)
+            ordered[key] = LayerPaths(
+                lp.index, lp.top_z_mm, lp.height_mm, paths, lp.travels, lp.hops
+            )
+        same = ordered[key]
+        lp = LayerPaths(reg.index, reg.top_z_mm, reg.height_mm, same.paths, same.travels, same.hops)
+        planned.append(lp)
+        program.layer(lp)
+        if lp.paths:
+            position = lp.paths[-1].end
+        report(progress, i + 1, len(regions), "ordering paths")
     if not any(lp.paths for lp in planned):
         raise PrintabilityError(
             f"part {name} has nothing to print: every feature is narrower than the "

@@ -1,16 +1,14 @@
 """Stages 3-5: loops, infill and gap fill of each island, then order and travel per layer.
 
 Planning an island (its loops, gap fill and infill) depends on nothing but the island and the
-layer's settings, so every distinct island of the part is planned once (:func:`island_jobs`),
-the loop geometry of many at a time in a few vectorised GEOS calls (:func:`plan_batches`,
-which :func:`plan_islands` runs whole); :func:`order_layer` then orders one layer's planned
-paths from wherever the nozzle is, which chains the layers.
+layer's settings, so :func:`plan_islands` plans every distinct island of the part once, the
+loop geometry of all of them in a few GEOS calls spread over threads; :func:`order_layer`
+then orders one layer's planned paths from wherever the nozzle is, which chains the layers.
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,10 +32,7 @@ __all__ = [
     "IslandGroups",
     "IslandPlan",
     "GapFills",
-    "IslandJobs",
-    "island_jobs",
     "plan_islands",
-    "plan_batches",
     "order_layer",
     "planning_threads",
     "LOST_MIN_FRACTION",
@@ -264,42 +259,6 @@ def _island_key(
     )
 
 
-@dataclass(frozen=True)
-class IslandJobs:
-    """The distinct islands of a part's layers, in the order they first appear.
-
-    todo : (island, its layer) of each distinct island. index : per layer, the position in
-    ``todo`` of each of its islands. known : per layer, how many of ``todo`` appear in it or
-    in a layer before it.
-    """
-
-    todo: list[tuple[shapely.Polygon, LayerRegions]]
-    index: list[list[int]]
-    known: list[int]
-
-
-def island_jobs(
-    layers: Sequence[LayerRegions], settings: SliceSettings, width_mm: float
-) -> IslandJobs:
-    """The islands of ``layers`` to plan: an island that repeats (same outline, height and
-    infill direction) is planned once. width_mm : bead width (mm)."""
-    seen: dict[tuple[object, ...], int] = {}
-    todo: list[tuple[shapely.Polygon, LayerRegions]] = []
-    index: list[list[int]] = []
-    known: list[int] = []
-    for reg in layers:
-        mine = []
-        for isl in reg.islands:
-            key = _island_key(isl, reg, settings, width_mm)
-            if key not in seen:
-                seen[key] = len(todo)
-                todo.append((isl, reg))
-            mine.append(seen[key])
-        index.append(mine)
-        known.append(len(todo))
-    return IslandJobs(todo, index, known)
-
-
 def plan_islands(
     layers: Sequence[LayerRegions],
     settings: SliceSettings,
@@ -316,56 +275,28 @@ def plan_islands(
     :func:`planning_threads`); the plans do not depend on it. Islands that repeat (same
     outline, height, infill direction) are planned once.
     """
-    jobs = island_jobs(layers, settings, width_mm)
-    plans = [
-        plan
-        for batch in plan_batches(jobs.todo, settings, width_mm, beads_mm, threads, progress)
-        for plan in batch
-    ]
-    return [[plans[i] for i in mine] for mine in jobs.index]
-
-
-def plan_batches(
-    todo: Sequence[tuple[shapely.Polygon, LayerRegions]],
-    settings: SliceSettings,
-    width_mm: float,
-    beads_mm: tuple[float, float, float],
-    threads: int | None = None,
-    progress: ProgressCallback | None = None,
-    batch_vertices: float = math.inf,
-) -> Iterator[list[IslandPlan]]:
-    """The plan of each ``(island, its layer)`` of ``todo``, in order, a batch at a time.
-
-    A batch holds consecutive islands up to ``batch_vertices`` vertices in all (at least one
-    island); their loop geometry is made in one vectorised GEOS call per step. Smaller batches
-    let a consumer start sooner; the plans do not depend on the batching, nor on ``threads``
-    (GEOS threads, default :func:`planning_threads`).
-    """
-    threads = planning_threads() if threads is None else threads
-    cost = shapely.get_num_coordinates(np.array([isl for isl, _ in todo], dtype=object))
+    keys = [[_island_key(isl, reg, settings, width_mm) for isl in reg.islands] for reg in layers]
+    jobs: dict[tuple[object, ...], tuple[shapely.Polygon, LayerRegions]] = {}
+    for reg, layer_keys in zip(layers, keys, strict=True):
+        for isl, key in zip(reg.islands, layer_keys, strict=True):
+            jobs.setdefault(key, (isl, reg))
+    todo = list(jobs.values())
+    flows = [Flow(width_mm, reg.height_mm) for _, reg in todo]
+    with GeosThreads(planning_threads() if threads is None else threads) as geos:
+        loops = loop_regions(
+            np.array([isl for isl, _ in todo], dtype=object),
+            np.array([f.width_mm for f in flows]),
+            np.array([f.spacing_mm for f in flows]),
+            settings.perimeters,
+            geos,
+        )
+    planned: dict[tuple[object, ...], IslandPlan] = {}
     fills = GapFills()
-    start = 0
-    with GeosThreads(threads) as geos:
-        while start < len(todo):
-            stop, total = start + 1, int(cost[start])
-            while stop < len(todo) and total + int(cost[stop]) <= batch_vertices:
-                total += int(cost[stop])
-                stop += 1
-            flows = [Flow(width_mm, reg.height_mm) for _, reg in todo[start:stop]]
-            loops = loop_regions(
-                np.array([isl for isl, _ in todo[start:stop]], dtype=object),
-                np.array([f.width_mm for f in flows]),
-                np.array([f.spacing_mm for f in flows]),
-                settings.perimeters,
-                geos,
-            )
-            plans = []
-            for i, (island, reg) in enumerate(todo[start:stop]):
-                per = island_loops(loops, i, width_mm)
-                plans.append(_island_groups(island, per, reg, settings, flows[i], beads_mm, fills))
-                report(progress, start + i + 1, len(todo), "planning paths")
-            yield plans
-            start = stop
+    for i, (key, (island, reg)) in enumerate(jobs.items()):
+        per = island_loops(loops, i, width_mm)
+        planned[key] = _island_groups(island, per, reg, settings, flows[i], beads_mm, fills)
+        report(progress, i + 1, len(jobs), "planning paths")
+    return [[planned[k] for k in layer_keys] for layer_keys in keys]
 
 
 def order_layer(
