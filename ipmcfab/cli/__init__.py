@@ -8,6 +8,7 @@ application with every command registered, for ``--help`` and for tests.
 
 from __future__ import annotations
 
+import contextlib
 import gc
 import os
 import sys
@@ -15,7 +16,7 @@ import types
 from importlib import import_module
 from typing import Any
 
-__all__ = ["app", "main", "COMMAND_MODULES", "BOUNDED_COMMANDS"]
+__all__ = ["app", "main", "script", "COMMAND_MODULES", "BOUNDED_COMMANDS"]
 
 #: The module under ``ipmcfab.cli`` that registers each top-level command.
 COMMAND_MODULES = {
@@ -51,13 +52,18 @@ def _load(modules: set[str]) -> Any:
     return sys.modules["ipmcfab.cli.app"].app
 
 
+def _command() -> str | None:
+    """The command named on the command line (its first word that is not an option)."""
+    return next((a for a in sys.argv[1:] if not a.startswith("-")), None)
+
+
 def main() -> None:
     """Entry point of the ``ipmcfab`` console script."""
     # ipmcfab uses no pydantic plugin, and looking for one scans the metadata of every
     # installed package when the first model is built (16 ms of each command's start-up,
     # measured). A user's own setting stands.
     os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
-    command = next((a for a in sys.argv[1:] if not a.startswith("-")), None)
+    command = _command()
     needed = {COMMAND_MODULES[command]} if command in COMMAND_MODULES else None
     collecting = gc.isenabled()
     gc.disable()  # loading the modules allocates what lives for the whole run anyway
@@ -69,6 +75,35 @@ def main() -> None:
     finally:
         if collecting:
             gc.enable()
+
+
+def script() -> None:
+    """The ``ipmcfab`` console script: :func:`main`, after which the process of a bounded
+    command ends at once (:func:`_leave`); in process, call :func:`main`."""
+    try:
+        main()
+    except SystemExit as done:
+        if _command() in BOUNDED_COMMANDS:
+            _leave(done.code)
+        raise
+
+
+def _leave(code: object) -> None:
+    """End a bounded command's process now, with ``code`` as ``sys.exit`` would.
+
+    Its output is flushed and its files are closed by then (written whole, by
+    ``ipmcfab.io``), and nothing it loaded needs an exit handler; what is left is freeing,
+    one by one, the objects of the run: the meshes, the layers and their paths, the G-code.
+    That took 0.1 s of the 20 mm sphere's ``slice`` (measured): the kernel frees the memory
+    at once instead.
+    """
+    status = code if isinstance(code, int) else 0 if code is None else 1
+    if not isinstance(code, int | None):
+        print(code, file=sys.stderr)  # as sys.exit prints a message
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(OSError, ValueError):  # a closed pipe: nothing to flush into
+            stream.flush()
+    os._exit(status)
 
 
 class _Package(types.ModuleType):

@@ -150,3 +150,22 @@ def test_main_leaves_the_garbage_collector_as_it_found_it(
         finally:
             gc.enable()
         assert exit_.value.code == 2  # a missing file: one user error, not a crash
+
+
+def test_the_script_ends_a_bounded_command_with_its_output_whole(tmp_path: Path) -> None:
+    # script() leaves a bounded command's process without freeing its objects one by one:
+    # everything printed must still arrive, with the command's exit status.
+    import json
+    import subprocess
+    import sys
+
+    gcode = tmp_path / "part.gcode"
+    lines = ["G21", "G90", "M83"] + [f"G1 X{i % 50}.5 Y{i % 7}.25 E0.01 F600" for i in range(20000)]
+    gcode.write_text("\n".join(lines) + "\n")
+    run = [sys.executable, "-c", "from ipmcfab.cli import script; script()", "gcode-info"]
+    done = subprocess.run([*run, str(gcode), "--json"], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout)["filament_mm"] == pytest.approx(200.0)
+    missing = subprocess.run([*run, str(tmp_path / "missing")], capture_output=True, text=True)
+    assert missing.returncode == 2
+    assert missing.stderr.count("\n") == 1 and "missing" in missing.stderr
