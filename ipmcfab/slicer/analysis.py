@@ -186,7 +186,7 @@ def parse_moves(text: str) -> tuple[Moves, dict[str, Any]]:
     scan = None
     with contextlib.suppress(UnicodeEncodeError):  # lone surrogates: line by line
         data = text.encode()
-        scan = _scan_moves(data)
+        scan = _scan_in_chunks(data)
     if scan is None:
         lines = text.splitlines()
         plain = np.zeros(len(lines), dtype=bool)
@@ -238,6 +238,40 @@ def _tables() -> tuple[bytes, bytes]:
 _CLASS_OF, _FAULT = _tables()
 
 
+#: Bytes of text :func:`_scan_moves` takes at a time. measured on a 17 MB program (550 000
+#: lines): its dozen whole-text temporaries, fresh from the kernel, page-faulted for 1.07 s
+#: of system time beside 0.5 s of user time; in pieces of 1 MiB the pieces reuse the same
+#: memory (0.06 s of system time, 0.54 s in all); 4 MiB took 0.60 s, 256 KiB still
+#: faulted (1.36 s). The 20 mm sphere's 45 000 lines take 0.03-0.04 s whatever the size.
+SCAN_CHUNK_BYTES = 1 << 20
+
+
+def _scan_in_chunks(
+    data: bytes,
+) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.bool_], NDArray[np.float64]] | None:
+    """:func:`_scan_moves` over ``data`` a piece of whole lines at a time, joined."""
+    pieces = []
+    start = 0
+    while start < len(data):
+        stop = data.find(b"\n", start + SCAN_CHUNK_BYTES) + 1 or len(data)
+        scan = _scan_moves(data[start:stop])
+        if scan is None:
+            return None
+        starts, ends, plain, values = scan
+        pieces.append((starts + start, ends + start, plain, values))
+        start = stop
+    if len(pieces) == 1:
+        return pieces[0]
+    if not pieces:
+        return _scan_moves(data)
+    return (
+        np.concatenate([p[0] for p in pieces]),
+        np.concatenate([p[1] for p in pieces]),
+        np.concatenate([p[2] for p in pieces]),
+        np.concatenate([p[3] for p in pieces]),
+    )
+
+
 def _scan_moves(
     data: bytes,
 ) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.bool_], NDArray[np.float64]] | None:
@@ -274,6 +308,8 @@ def _scan_moves(
     letters = np.flatnonzero(inside & (cls - np.uint8(_AXIS) < 5))
     digits = text * numeric
     digits += np.uint8(ord(" ")) * ~numeric
+    if len(letters) == 0:  # no words at all: numpy would find no number to read
+        return starts, ends, plain, np.full((len(starts), 5), np.nan)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("error")  # numpy < 2.3 warns where newer ones raise

@@ -233,3 +233,25 @@ def test_numbers_no_printer_can_follow_are_refused_with_their_line(text: str, me
     with pytest.raises(SliceError, match=re.escape(message)):
         parse_moves(text)
     assert MAX_WORD == 1e6
+
+
+@settings(max_examples=100)
+@given(st.lists(programs(), min_size=1, max_size=6), st.integers(1, 400))
+def test_a_text_scanned_in_pieces_reads_as_one(parts: list[str], chunk: int) -> None:
+    """A long program is scanned a piece of whole lines at a time (memory fresh from the
+    kernel is slow to fault in): any piece size reads the same as the whole at once."""
+    import ipmcfab.slicer.analysis as analysis
+
+    text = "\n".join(p.replace("\r\n", "\n") for p in parts)
+    whole = analysis._scan_moves(text.encode())
+    old = analysis.SCAN_CHUNK_BYTES
+    try:
+        analysis.SCAN_CHUNK_BYTES = chunk
+        pieces = analysis._scan_in_chunks(text.encode())
+    finally:
+        analysis.SCAN_CHUNK_BYTES = old
+    if whole is None or pieces is None:
+        assert whole is None and pieces is None
+        return
+    for a, b in zip(whole, pieces, strict=True):
+        assert np.array_equal(a, b, equal_nan=a.dtype.kind == "f")
