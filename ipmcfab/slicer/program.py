@@ -8,7 +8,7 @@ like every bead. Layers: Z up, travel (routed, or lifted), beads. End: lift, hea
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from itertools import pairwise
 
@@ -31,6 +31,8 @@ __all__ = [
     "ProgramOutput",
     "ProgramWriter",
     "write_program",
+    "write_layer_paths",
+    "LayerMoves",
     "prime_line_mm",
     "Z_SPEED_MM_S",
     "RETRACT_MIN_MM",
@@ -66,6 +68,25 @@ class ProgramOutput:
     travel_mm: float
 
 
+@dataclass(frozen=True)
+class LayerMoves:
+    """Every extruding move of a layer's paths, in order (:meth:`_Emitter.moves`).
+
+    xy (n, 2) : each move's target (mm). e_mm (n,) : its filament (mm). speed_mm_s (n,) : its
+    speed. starts (paths,) : the index of each path's first move.
+    """
+
+    xy: NDArray[np.float64]
+    e_mm: NDArray[np.float64]
+    speed_mm_s: NDArray[np.float64]
+    starts: NDArray[np.int64]
+
+    def of_path(self, k: int) -> slice:
+        """The moves of path ``k``."""
+        stop = int(self.starts[k + 1]) if k + 1 < len(self.starts) else len(self.e_mm)
+        return slice(int(self.starts[k]), stop)
+
+
 def _route_mm(points: list[list[float]]) -> float:
     """Length of a travel route given as plain [x, y] points (mm)."""
     if len(points) == 2:  # nearly every route
@@ -96,13 +117,9 @@ class _Emitter:
 
     def moves(
         self, paths: Sequence[ExtrusionPath], height_mm: float, nominal_mm_s: float
-    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], list[int]]:
-        """Every move of ``paths``: target XY (n, 2) (mm), filament (n,) (mm), speed (n,)
-        (mm/s), and the index of each path's first move.
-
-        Computed for the whole layer at once; adds the melt to ``volume`` and the paths to
-        ``length_mm``.
-        """
+    ) -> LayerMoves:
+        """Every move of ``paths`` (at least one), computed for the whole layer at once; adds
+        the melt to ``volume`` and the paths to ``length_mm``."""
         widths = np.concatenate([p.widths for p in paths])
         # The whole layer's points at once (per path, numpy's overhead would outweigh the work):
         # a path's first point is where the travel ends, each other a move's target.
@@ -124,18 +141,7 @@ class _Emitter:
         for r, mm in zip(ROLES, laid.tolist(), strict=True):
             self.length_mm[r] += mm
         targets = np.delete(points, firsts, axis=0)
-        return targets, melt / self.fil_area, np.asarray(speed, dtype=float), starts.tolist()
-
-    def paths(
-        self, paths: Sequence[ExtrusionPath], height_mm: float, nominal_mm_s: float
-    ) -> list[tuple[list[float], list[float], list[float], list[float]]]:
-        """:meth:`moves` per path, as plain lists for :meth:`GcodeWriter.extrude_lists`."""
-        if not paths:
-            return []
-        targets, es, vs, starts = self.moves(paths, height_mm, nominal_mm_s)
-        xs, ys, e, v = targets[:, 0].tolist(), targets[:, 1].tolist(), es.tolist(), vs.tolist()
-        bounds = [*starts, len(e)]
-        return [(xs[i:j], ys[i:j], e[i:j], v[i:j]) for i, j in pairwise(bounds)]
+        return LayerMoves(targets, melt / self.fil_area, np.asarray(speed, dtype=float), starts)
 
     def retracts(self, travel_mm: float) -> bool:
         """Whether a travel this long pulls the filament back."""
@@ -154,18 +160,9 @@ class _Emitter:
         self.volume += float(melt.sum())
         return float(melt.sum())
 
-    def travel(
-        self,
-        route: NDArray[np.float64],
-        hop: bool,
-        z: float,
-        hop_mm: float,
-        length_mm: float | None = None,
-    ) -> None:
-        """Travel along ``route`` (k, 2), lifted when ``hop``; ``length_mm``: its length, when
-        known already."""
-        points = route.tolist()  # most routes are two points: plain floats beat numpy here
-        length = length_mm if length_mm is not None else _route_mm(points)
+    def travel(self, points: list[list[float]], hop: bool, z: float, hop_mm: float) -> None:
+        """Travel along ``points`` ([x, y] each, mm), lifted when ``hop``."""
+        length = _route_mm(points)
         self.travel_mm += length
         if length < 1e-6:
             return
@@ -181,6 +178,55 @@ class _Emitter:
         if self.retracted:
             self.w.unretract(self.p.retract_length_mm, self.p.retract_speed_mm_s)
             self.retracted = False
+
+
+def write_layer_paths(
+    em: _Emitter,
+    lp: LayerPaths,
+    moves: LayerMoves,
+    z: float,
+    hop_mm: float,
+    role: str | None = None,
+    mark: Callable[[int], None] | None = None,
+) -> None:
+    """Write the travel to each path of ``lp`` (at least one) and its moves (``em.moves``).
+
+    role : one ``;TYPE:`` for all the paths (a purge tower), or each path's own (None).
+    mark(k) : writes what goes in before path ``k``'s travel (a preheat).
+
+    The moves are reckoned in blocks (:meth:`GcodeWriter.extrude_paths`); a retraction moves
+    the extruder between two paths, so a block ends where one is made.
+    """
+    paths, hops = lp.paths, lp.hops
+    points = [t.tolist() for t in lp.travels]  # most routes are two points: plain floats
+    current = ""
+
+    def before(k: int) -> None:
+        nonlocal current
+        if mark is not None:
+            mark(k)
+        em.travel(points[k], hops[k], z, hop_mm)
+        name = role or paths[k].role
+        if name != current:
+            current = name
+            em.w.comment(f"TYPE:{name}")
+
+    cuts = [k for k in range(1, len(paths)) if em.retracts(_route_mm(points[k]))]
+    starts = moves.starts.tolist()
+    for first, stop in pairwise([0, *cuts, len(paths)]):
+        before(first)  # its travel may retract: written before the block's E is reckoned
+        a, b = starts[first], moves.of_path(stop - 1).stop
+
+        def between(j: int, first: int = first) -> None:
+            before(first + j)
+
+        em.w.extrude_paths(
+            moves.xy[a:b],
+            moves.e_mm[a:b],
+            moves.speed_mm_s[a:b],
+            [s - a for s in starts[first:stop]],
+            between,
+        )
 
 
 def _header(
@@ -294,34 +340,9 @@ class ProgramWriter:
         w.comment(f"LAYER:{layer.index}")
         w.comment(f"Z:{z:.4f} HEIGHT:{layer.height_mm:.4f}")
         w.move_z(z, Z_SPEED_MM_S)
-        paths, travels, hops = layer.paths, layer.travels, layer.hops
-        if paths:
-            targets, es, vs, starts = em.moves(paths, layer.height_mm, speed)
-            lengths = [_route_mm(t.tolist()) for t in travels]
-            role = [""]
-
-            def before(k: int) -> None:
-                em.travel(travels[k], hops[k], z, self.settings.z_hop_mm, lengths[k])
-                if paths[k].role != role[0]:
-                    role[0] = paths[k].role
-                    w.comment(f"TYPE:{role[0]}")
-
-            # A retraction moves the extruder between two paths: the moves are written in
-            # blocks that end where one is made.
-            cuts = [
-                k for k in range(1, len(paths)) if lengths[k] >= 1e-6 and em.retracts(lengths[k])
-            ]
-            ends = [*starts[1:], len(es)]
-            for first, stop in pairwise([0, *cuts, len(paths)]):
-                before(first)  # its travel may retract: written before the block's E is reckoned
-                a, b = starts[first], ends[stop - 1]
-
-                def between(j: int, first: int = first) -> None:
-                    before(first + j)
-
-                w.extrude_paths(
-                    targets[a:b], es[a:b], vs[a:b], [s - a for s in starts[first:stop]], between
-                )
+        if layer.paths:
+            moves = em.moves(layer.paths, layer.height_mm, speed)
+            write_layer_paths(em, layer, moves, z, self.settings.z_hop_mm)
         self.layers += 1
         self.top_z_mm = z
 

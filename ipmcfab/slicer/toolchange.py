@@ -30,8 +30,10 @@ from ipmcfab.slicer.paths import ExtrusionPath, LayerPaths
 from ipmcfab.slicer.program import (
     END_LIFT_MM,
     Z_SPEED_MM_S,
+    LayerMoves,
     _Emitter,
     prime_line_mm,
+    write_layer_paths,
     write_settings_comments,
 )
 from ipmcfab.slicer.settings import SliceSettings
@@ -151,14 +153,21 @@ class _Tools:
         self._book()
 
 
-Moves = list[tuple[list[float], list[float], list[float], list[float]]]
+#: A run's moves (None for a run with no path).
+Moves = LayerMoves | None
+
+
+def _moves(em: _Emitter, lp: LayerPaths, speed_mm_s: float) -> Moves:
+    return em.moves(lp.paths, lp.height_mm, speed_mm_s) if lp.paths else None
 
 
 def _seconds(lp: LayerPaths, moves: Moves) -> list[float]:
     """Extruding time of each path of ``lp`` (s), from its moves' speeds."""
+    if moves is None:
+        return []
     return [
-        float(np.sum(path.lengths_mm / np.asarray(move[3])))
-        for path, move in zip(lp.paths, moves, strict=True)
+        float(np.sum(path.lengths_mm / moves.speed_mm_s[moves.of_path(k)]))
+        for k, path in enumerate(lp.paths)
     ]
 
 
@@ -219,18 +228,13 @@ def _write_paths(
         late = np.flatnonzero(remaining <= preheat[0])
         # no stretch short enough: the last path alone outlasts the lead, start with it
         at = int(late[0]) if len(late) else max(len(times) - 1, 0)
-    current = ""
-    for k, (path, route, hop, move) in enumerate(
-        zip(lp.paths, lp.travels, lp.hops, moves, strict=True)
-    ):
-        if preheat is not None and k == at:
-            em.w.raw(preheat[1], preheat[2])
-        em.travel(route, hop, z, hop_mm)
-        name = role or path.role
-        if name != current:
-            current = name
-            em.w.comment(f"TYPE:{name}")
-        em.w.extrude_lists(*move)
+    if moves is not None:
+
+        def mark(k: int) -> None:
+            if preheat is not None and k == at:
+                em.w.raw(preheat[1], preheat[2])
+
+        write_layer_paths(em, lp, moves, z, hop_mm, role, mark)
     if preheat is not None and at == len(lp.paths):
         em.w.raw(preheat[1], preheat[2])
 
@@ -298,11 +302,9 @@ def write_two_tool_program(
                 # the material's flow and feed limits let it (the emitter caps the speed).
                 fast = speed if layer.index == 0 else em.p.travel_speed_mm_s
                 before = em.volume
-                block.append(
-                    (run.tower, em.paths(run.tower.paths, run.tower.height_mm, fast), TOWER_ROLE)
-                )
+                block.append((run.tower, _moves(em, run.tower, fast), TOWER_ROLE))
                 tower[run.tool] += em.volume - before
-            block.append((run.paths, em.paths(run.paths.paths, run.paths.height_mm, speed), None))
+            block.append((run.paths, _moves(em, run.paths, speed), None))
             blocks.append(block)
     preheats = _preheat_points([r for layer in layers for r in layer.runs], blocks, tools, m)
     k = 0

@@ -15,6 +15,10 @@ from numpy.typing import ArrayLike, NDArray
 __all__ = ["GcodeWriter", "round_half_even"]
 
 
+def _nothing_between(k: int) -> None:
+    """A single path has nothing between its moves."""
+
+
 def round_half_even(values: NDArray[np.float64], decimals: int) -> NDArray[np.float64]:
     """``[round(v, decimals) for v in values]``, exactly as Python rounds, for a whole array.
 
@@ -101,30 +105,7 @@ class GcodeWriter:
         pts = np.asarray(xy, dtype=float).reshape(-1, 2)
         e = np.asarray(e_mm, dtype=float).reshape(-1)
         speeds = np.broadcast_to(np.asarray(speed_mm_s, dtype=float), (len(e),))
-        self.extrude_lists(pts[:, 0].tolist(), pts[:, 1].tolist(), e.tolist(), speeds.tolist())
-
-    def extrude_lists(
-        self, xs: list[float], ys: list[float], e_mm: list[float], speeds_mm_s: list[float]
-    ) -> None:
-        """:meth:`extrude` for moves already as plain lists (the fast path for many short paths)."""
-        lines = self._lines
-        relative = self._relative
-        target, written, feed = self._target_e, self._written_e, self._feed
-        speed = None  # the last speed seen: a path's moves mostly share one
-        for x, y, de, v in zip(xs, ys, e_mm, speeds_mm_s, strict=True):
-            target += de
-            total = round(target, 5)
-            value = (round(total - written, 5) if relative else total) or 0.0  # never "-0.00000"
-            written = total
-            if v != speed:
-                speed = v
-                f = round(v * 60.0, 3)
-                if f != feed:
-                    feed = f
-                    lines.append(f"G1 X{x:.3f} Y{y:.3f} E{value:.5f} F{f:.3f}")
-                    continue
-            lines.append(f"G1 X{x:.3f} Y{y:.3f} E{value:.5f}")
-        self._target_e, self._written_e, self._feed = target, written, feed
+        self.extrude_paths(pts, e, speeds, [0], _nothing_between)
 
     def extrude_paths(
         self,
@@ -134,14 +115,15 @@ class GcodeWriter:
         starts: Sequence[int],
         between: Callable[[int], None],
     ) -> None:
-        """The extruding moves of consecutive paths, as :meth:`extrude_lists` writes them.
+        """The extruding moves of consecutive paths, E and F as :meth:`extrude` describes.
 
         xy (n, 2), e_mm (n,), speeds_mm_s (n,) : every move's target (mm), filament (mm) and
         speed (mm/s), path ``k``'s from ``starts[k]`` on. ``between(k)`` writes what comes
         between path ``k - 1`` and path ``k`` (the travel), for ``k >= 1``, and must not move
         the extruder. E and F are
-        computed for all the moves at once: the running total is a cumulative sum (the same
-        additions, in the same order) and the rounding is Python's (:func:`round_half_even`).
+        computed for all the moves at once: the running total is a cumulative sum (the
+        additions in file order) and the rounding is Python's (:func:`round_half_even`). F is
+        written where it changes.
         """
         n = len(e_mm)
         if n == 0:

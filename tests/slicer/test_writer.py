@@ -92,6 +92,27 @@ MOVE = st.tuples(
 )
 
 
+def extrude_one_by_one(
+    w: GcodeWriter, xs: list[float], ys: list[float], es: list[float], vs: list[float]
+) -> None:
+    """The writer's E and F rule written out move by move in plain floats, as the writer did
+    before it reckoned whole layers (the oracle of the array form): the running total in
+    file order, each E the rounded total less the rounded total before it (M83) or the total
+    (M82), F where it changes."""
+    target, written, feed = w._target_e, w._written_e, w._feed
+    for x, y, de, v in zip(xs, ys, es, vs, strict=True):
+        target += de
+        total = round(target, 5)
+        value = (round(total - written, 5) if w._relative else total) or 0.0
+        written = total
+        f = round(v * 60.0, 3)
+        line = f"G1 X{x:.3f} Y{y:.3f} E{value:.5f}"
+        if f != feed:
+            feed, line = f, f"{line} F{f:.3f}"
+        w._lines.append(line)
+    w._target_e, w._written_e, w._feed = target, written, feed
+
+
 @given(
     st.lists(st.lists(MOVE, min_size=1, max_size=6), min_size=1, max_size=12),
     st.booleans(),
@@ -100,16 +121,16 @@ MOVE = st.tuples(
 def test_paths_at_once_write_what_path_by_path_writes(
     paths: list[list[tuple[float, float, float, float]]], relative: bool, start_e: float
 ) -> None:
-    """extrude_paths (a layer's moves reckoned at once) against extrude_lists path by path,
-    with a travel between paths, from an extruder that has already pushed ``start_e``."""
+    """extrude_paths (a layer's moves reckoned at once) against the rule move by move, with a
+    travel between paths, from an extruder that has already pushed ``start_e``."""
     one, many = GcodeWriter(relative_e=relative), GcodeWriter(relative_e=relative)
-    for w in (one, many):
-        w.extrude([[0, 0]], [start_e], [10])
+    extrude_one_by_one(one, [0.0], [0.0], [start_e], [10.0])
+    many.extrude([[0, 0]], [start_e], [10])
     for k, path in enumerate(paths):
         if k:
             one.travel(k, k, 60.0)
         xs, ys, es, vs = (list(c) for c in zip(*path, strict=True))
-        one.extrude_lists(xs, ys, es, vs)
+        extrude_one_by_one(one, xs, ys, es, vs)
     moves = [m for path in paths for m in path]
     starts = np.cumsum([0] + [len(p) for p in paths[:-1]]).tolist()
     arr = np.array(moves, dtype=float).reshape(-1, 4)
@@ -117,8 +138,8 @@ def test_paths_at_once_write_what_path_by_path_writes(
     assert many.text() == one.text()
     assert many.filament_mm == one.filament_mm
     # the state carries on alike
-    for w in (one, many):
-        w.extrude([[1, 1]], [0.01], [10])
+    extrude_one_by_one(one, [1.0], [1.0], [0.01], [10.0])
+    many.extrude([[1, 1]], [0.01], [10])
     assert many.text() == one.text()
 
 
@@ -129,8 +150,9 @@ def test_paths_at_once_write_what_path_by_path_writes(
 def test_a_layer_written_at_once_is_the_layer_written_path_by_path(
     retract_mm: float, relative_e: bool, z_hop_mm: float
 ) -> None:
-    """ProgramWriter.layer against the path-by-path loop it replaced, on a part with holes
-    and islands (so there are long travels that retract, and lifted ones)."""
+    """ProgramWriter.layer (moves reckoned in blocks between retractions) against a loop that
+    travels and extrudes one path at a time, on a part with holes and islands (so there are
+    long travels that retract, and lifted ones)."""
     from ipmcfab.slicer import SliceSettings, slice_part
     from ipmcfab.slicer.program import Z_SPEED_MM_S, ProgramWriter
     from ipmcfab.specs.materials import load_material
@@ -165,15 +187,16 @@ def test_a_layer_written_at_once_is_the_layer_written_path_by_path(
         w.move_z(z, Z_SPEED_MM_S)
         speed = p.first_layer_speed_mm_s if layer.index == 0 else p.print_speed_mm_s
         role = ""
-        moves = em.paths(layer.paths, layer.height_mm, speed)
-        for path, route, hop, move in zip(
-            layer.paths, layer.travels, layer.hops, moves, strict=True
+        moves = em.moves(layer.paths, layer.height_mm, speed)
+        for k, (path, route, hop) in enumerate(
+            zip(layer.paths, layer.travels, layer.hops, strict=True)
         ):
-            em.travel(route, hop, z, settings.z_hop_mm)
+            em.travel(route.tolist(), hop, z, settings.z_hop_mm)
             if path.role != role:
                 role = path.role
                 w.comment(f"TYPE:{role}")
-            w.extrude_lists(*move)
+            mine = moves.of_path(k)
+            w.extrude(moves.xy[mine], moves.e_mm[mine], moves.speed_mm_s[mine])
         reference.layers += 1
         reference.top_z_mm = z
     expected = reference.finish(result.left_out).gcode
