@@ -21,7 +21,7 @@ as with the viscous model, is as good a prior). The prior never sees the robot i
 only the nominal model, the stated bands and the drive.
 
 Building a prior costs about 8-10 s of CPU (3 s simulating 512 gaits with stiction, the rest
-fitting), once per source (cached).
+fitting), once per source (cached by contents, so an equal copy of a source reuses it).
 """
 
 from __future__ import annotations
@@ -145,19 +145,55 @@ def prior_speeds(source: ModelSource, free_deg: FloatArray) -> FloatArray:
     return source.sign * np.array(speeds)
 
 
-@functools.lru_cache(maxsize=8)
-def model_prior(source: ModelSource) -> SimulationPrior:
-    """The GP fitted to the model with stiction on a Sobol design (cached per source).
+def _fingerprint(value: object) -> object:
+    """A hashable stand-in for ``value`` that is equal for equal contents: a dataclass by its
+    fields, an array by its dtype, shape and bytes (``ModelSource`` and ``ChainModel`` compare
+    by identity, so an equal copy would miss a cache keyed on the object)."""
+    if isinstance(value, np.ndarray):
+        return ("array", value.dtype.str, value.shape, value.tobytes())
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return (
+            type(value).__qualname__,
+            tuple(_fingerprint(getattr(value, f.name)) for f in dataclasses.fields(value)),
+        )
+    if isinstance(value, tuple):
+        return tuple(_fingerprint(v) for v in value)
+    return value
 
-    Use ``model_prior(source).mean`` as a :class:`~ipmcfab.learning.BayesianOptimizer`'s
-    ``prior_mean`` (the optimiser learns its scale and offset).
-    """
+
+class _SourceKey:
+    """A cache key for a source: hashed and compared by :func:`_fingerprint`."""
+
+    def __init__(self, source: ModelSource) -> None:
+        self.source = source
+        self.fingerprint = _fingerprint(source)
+
+    def __hash__(self) -> int:
+        return hash(self.fingerprint)
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, _SourceKey) and self.fingerprint == other.fingerprint
+
+
+@functools.lru_cache(maxsize=8)
+def _cached_prior(key: _SourceKey) -> SimulationPrior:
+    source = key.source
     d = source.model.n_actuators - 1
     if d < 1:
         raise OptimizerError("a model prior needs at least one free phase", field="model")
     design = 360.0 * qmc.Sobol(d, scramble=True, seed=source.seed).random(source.n_gaits)
     speeds = prior_speeds(source, design)
     return fit_simulation_prior(design, speeds, [(0.0, 360.0)] * d, [True] * d, seed=source.seed)
+
+
+def model_prior(source: ModelSource) -> SimulationPrior:
+    """The GP fitted to the model with stiction on a Sobol design (cached per source contents:
+    an equal source, e.g. a fresh ``ModelSource`` of an equal model, reuses the prior).
+
+    Use ``model_prior(source).mean`` as a :class:`~ipmcfab.learning.BayesianOptimizer`'s
+    ``prior_mean`` (the optimiser learns its scale and offset).
+    """
+    return _cached_prior(_SourceKey(source))
 
 
 def prior_means(source: ModelSource) -> list[MeanFunction]:

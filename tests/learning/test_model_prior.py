@@ -2,19 +2,24 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
 from ipmcfab.dynamics import PlantOptions, RobotPlant, model_for_robot
 from ipmcfab.errors import OptimizerError
+from ipmcfab.learning import model_prior as model_prior_module
 from ipmcfab.learning.bayesopt import BayesianOptimizer
 from ipmcfab.learning.model_prior import (
     MODEL_PRIOR_RESIDUAL_VARIANCE,
     ModelSource,
     model_prior,
+    prior_means,
     prior_speeds,
 )
 from ipmcfab.learning.runner import make_optimizer
+from ipmcfab.learning.transfer import SimulationPrior
 
 GAITS = np.array([[30.0, 300.0, 150.0], [90.0, 10.0, 200.0], [0.0, 270.0, 90.0]])
 
@@ -52,6 +57,31 @@ def test_the_prior_is_built_once_and_its_optimum_is_the_first_trial() -> None:
     sample = 360.0 * np.random.default_rng(0).uniform(size=(2000, 3))
     # The first trial is the prior mean's maximiser: no random gait beats it in the prior.
     assert prior.mean(first[None])[0] >= prior.mean(sample).max() - 1e-6
+
+
+def test_equal_sources_share_one_prior(monkeypatch: pytest.MonkeyPatch) -> None:
+    """prior_means copies its source and the optimiser makes a fresh ModelSource per run: an
+    equal source, even of an equal but distinct model, must reuse the prior, not refit it."""
+    built = []
+    fit = model_prior_module.fit_simulation_prior
+
+    def counting_fit(*args: Any, **kwargs: Any) -> SimulationPrior:
+        built.append(1)
+        return fit(*args, **kwargs)
+
+    monkeypatch.setattr(model_prior_module, "fit_simulation_prior", counting_fit)
+    # A seed no other test uses, so that nothing cached before this test serves it.
+    for _ in range(2):
+        prior_means(ModelSource(model_for_robot("LBBL"), n_gaits=16, seed=9173))
+    assert len(built) == 1
+    copy = ModelSource(model_for_robot("LBBL"), n_gaits=16, seed=9173)
+    assert model_prior(copy) is model_prior(
+        ModelSource(model_for_robot("LBBL"), n_gaits=16, seed=9173)
+    )
+    # A source that differs in one model number is a different prior.
+    model = model_for_robot("LBBL")
+    prior_means(ModelSource(model.with_alpha(model.alpha_n_per_c / 10), n_gaits=16, seed=9173))
+    assert len(built) == 2
 
 
 @pytest.mark.parametrize(
