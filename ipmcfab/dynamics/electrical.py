@@ -190,8 +190,9 @@ def leg_normal_force(
     """
     assert model.leg_weight_n is not None and model.grip_force_n is not None
     amplitude = np.asarray(leg_amplitude_v)
-    scale = model.grip_width_frac * model.grip_capacitance_f[legs] * amplitude
-    grip = 0.5 * (1.0 - np.tanh(np.asarray(leg_charge_c) / scale))
+    grip = grip_fraction(
+        leg_charge_c, model.grip_capacitance_f[legs], amplitude, model.grip_width_frac
+    )
     # grip_force_n holds at the paper's 3 V; the blocked force is linear in the drive.
     grip_force = model.grip_force_n[legs] * (amplitude / GRIP_REFERENCE_V)
     return model.leg_weight_n[legs] + grip * grip_force

@@ -256,9 +256,9 @@ def _chunk(
         return viscous[j] * (velocity + sum(shape[j, i] * ext_rate[i] for i in range(n_b)))
 
     for _ in range(_MAX_SECANT_ITERATIONS):
-        if all(np.all(np.abs(node_force(j)) < _SECANT_SKIP * bounds[j]) for j in viscous):
-            break
         forces = {j: node_force(j) for j in viscous}
+        if all(np.all(np.abs(forces[j]) < _SECANT_SKIP * bounds[j]) for j in viscous):
+            break
         for j in viscous:
             friction[j] = viscous[j] * saturation(forces[j], bounds[j])
         previous = velocity
