@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ipmcfab.dynamics.chain import ChainModel
+from ipmcfab.dynamics.drive import DEFAULT_AMPLITUDE_V
 
 __all__ = [
     "ChargeCoefficients",
@@ -36,9 +37,10 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 
-#: The drive amplitude ``ChainModel.grip_force_n`` holds at (the paper's 3 V); a leg driven at
-#: A grips with ``A / 3 V`` of it (the blocked force is linear in the charge).
-GRIP_REFERENCE_V = 3.0
+#: The drive amplitude ``ChainModel.grip_force_n`` holds at (the paper's 3 V, the drive's
+#: default, which ``ChainModel`` computes it at); a leg driven at A grips with ``A / 3 V`` of it
+#: (the blocked force is linear in the charge).
+GRIP_REFERENCE_V = DEFAULT_AMPLITUDE_V
 
 
 @dataclass(frozen=True)

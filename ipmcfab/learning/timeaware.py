@@ -35,6 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from ipmcfab.dynamics.plant import STICTION_REFERENCE_V
 from ipmcfab.errors import OptimizerError
 from ipmcfab.learning.kernels import Kernel, Product, SquaredExponential
 
@@ -160,7 +161,7 @@ class WearPrior:
     capacitance_scale_c: float
     capacitance_floor: float
     voltage_exponent: float
-    reference_v: float = 3.0
+    reference_v: float = STICTION_REFERENCE_V
 
     def health(self, wear_c: FloatArray | float) -> FloatArray:
         """Force factor (1 when fresh) after ``wear_c`` coulombs of wear charge."""
