@@ -93,16 +93,6 @@ def plot_curve(curves: dict[str, list[float]], path: Path) -> None:
     fig.savefig(path, dpi=110)
 
 
-def _wear_prior(options: PlantOptions) -> WearPrior:
-    return WearPrior(
-        options.alpha_charge_scale_c,
-        options.alpha_floor_frac,
-        options.capacitance_charge_scale_c,
-        options.capacitance_floor_frac,
-        options.wear_voltage_exponent,
-    )
-
-
 def run_one(seed: int, method: str, n_trials: int) -> dict[str, object]:
     """One learner on one fresh robot; every number derives from ``seed`` and ``method``."""
     from threadpoolctl import threadpool_limits  # type: ignore[import-untyped]
@@ -115,7 +105,7 @@ def run_one(seed: int, method: str, n_trials: int) -> dict[str, object]:
     bounds = [(0.0, 360.0)] * 3 + ([AMPLITUDE_RANGE_V] if lifetime else [])
     kernel = None if method == "stationary BO" else time_aware_kernel(default_kernel(periodic))
     optimizer = BayesianOptimizer(bounds, periodic, seed=seed, kernel=kernel)
-    prior = _wear_prior(options)
+    prior = WearPrior.from_options(options)
     measured, true, amplitudes, told = [], [], [], []
     wear_refs: list[float] = []
     n_b = plant.nominal_model.n_bodies

@@ -49,6 +49,7 @@ __all__ = [
     "ALPHA_LOG_SD",
     "PLANT_PRESETS",
     "plant_preset",
+    "wear_factor",
 ]
 
 #: Voltage of the bodies' reference force that the stiction band is a fraction of (the paper's
@@ -228,6 +229,13 @@ def scatter_model(model: ChainModel, sigma: float | None, rng: np.random.Generat
     return model.replace(**changes)
 
 
+def wear_factor(wear_charge_c: ArrayLike, floor: float, scale_c: float) -> FloatArray:
+    """Factor left of a parameter after ``wear_charge_c`` coulombs of wear charge,
+    ``floor + (1 - floor) exp(-Q / scale_c)``: 1 when fresh, decaying towards ``floor``."""
+    q = np.asarray(wear_charge_c, dtype=float)
+    return np.asarray(floor + (1 - floor) * np.exp(-q / scale_c), dtype=float)
+
+
 class RobotPlant:
     """A simulated robot whose runs are noisy, sticky and degrade it (state across runs).
 
@@ -262,12 +270,8 @@ class RobotPlant:
             return np.ones(self.nominal_model.n_bodies), np.ones(self.nominal_model.n_actuators)
         q = self.charge_passed_c
         n_b = self.nominal_model.n_bodies
-        alpha = o.alpha_floor_frac + (1 - o.alpha_floor_frac) * np.exp(
-            -q[:n_b] / o.alpha_charge_scale_c
-        )
-        cap = o.capacitance_floor_frac + (1 - o.capacitance_floor_frac) * np.exp(
-            -q / o.capacitance_charge_scale_c
-        )
+        alpha = wear_factor(q[:n_b], o.alpha_floor_frac, o.alpha_charge_scale_c)
+        cap = wear_factor(q, o.capacitance_floor_frac, o.capacitance_charge_scale_c)
         return alpha, cap
 
     @property

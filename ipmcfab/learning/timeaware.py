@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from ipmcfab.dynamics.plant import STICTION_REFERENCE_V
+from ipmcfab.dynamics.plant import STICTION_REFERENCE_V, PlantOptions, wear_factor
 from ipmcfab.errors import OptimizerError
 from ipmcfab.learning.kernels import Kernel, Product, SquaredExponential
 
@@ -163,13 +163,21 @@ class WearPrior:
     voltage_exponent: float
     reference_v: float = STICTION_REFERENCE_V
 
+    @classmethod
+    def from_options(cls, options: PlantOptions) -> WearPrior:
+        """The wear law of a plant with these options (its scales, floors and exponent)."""
+        return cls(
+            options.alpha_charge_scale_c,
+            options.alpha_floor_frac,
+            options.capacitance_charge_scale_c,
+            options.capacitance_floor_frac,
+            options.wear_voltage_exponent,
+        )
+
     def health(self, wear_c: FloatArray | float) -> FloatArray:
         """Force factor (1 when fresh) after ``wear_c`` coulombs of wear charge."""
-        q = np.asarray(wear_c, dtype=float)
-        alpha = self.alpha_floor + (1 - self.alpha_floor) * np.exp(-q / self.alpha_scale_c)
-        cap = self.capacitance_floor + (1 - self.capacitance_floor) * np.exp(
-            -q / self.capacitance_scale_c
-        )
+        alpha = wear_factor(wear_c, self.alpha_floor, self.alpha_scale_c)
+        cap = wear_factor(wear_c, self.capacitance_floor, self.capacitance_scale_c)
         return np.asarray(alpha * cap, dtype=float)
 
     def wear_per_trial(self, amplitude_v: float, wear_ref_c: float) -> float:

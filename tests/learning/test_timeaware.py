@@ -88,17 +88,18 @@ def test_wear_prior_lifetime_fraction() -> None:
     from ipmcfab.learning.timeaware import WearPrior
 
     o = PlantOptions()
-    prior = WearPrior(
-        o.alpha_charge_scale_c,
-        o.alpha_floor_frac,
-        o.capacitance_charge_scale_c,
-        o.capacitance_floor_frac,
-        o.wear_voltage_exponent,
-    )
+    prior = WearPrior.from_options(o)
     plant = RobotPlant(model_for_robot("LBBL"), o)
     plant.charge_passed_c = np.full(4, 5.0)
     alpha, cap = plant.degradation_factors()
     assert prior.health(5.0) == pytest.approx(alpha[0] * cap[0])
+    alpha_by_hand = o.alpha_floor_frac + (1 - o.alpha_floor_frac) * np.exp(
+        -5.0 / o.alpha_charge_scale_c
+    )
+    cap_by_hand = o.capacitance_floor_frac + (1 - o.capacitance_floor_frac) * np.exp(
+        -5.0 / o.capacitance_charge_scale_c
+    )
+    assert prior.health(5.0) == pytest.approx(alpha_by_hand * cap_by_hand)
     # No wear per trial: health stays, the fraction is 1 whatever the horizon.
     assert prior.lifetime_fraction(5.0, 3.0, 0.0, 30) == pytest.approx(1.0)
     # One trial left: only this one counts.
