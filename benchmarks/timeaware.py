@@ -40,9 +40,10 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ipmcfab.dynamics import DEFAULT_DRIVE, Drive
-from ipmcfab.dynamics.calibration import PAPER_LBBL_PHASES_DEG, WEAR_TARGET_RATIO
+from ipmcfab.dynamics.calibration import WEAR_TARGET_RATIO
 from ipmcfab.dynamics.chain import model_for_robot
 from ipmcfab.dynamics.plant import PlantOptions, RobotPlant, plant_preset
+from ipmcfab.dynamics.refit import fixed_gait_speeds
 from ipmcfab.learning.bayesopt import BayesianOptimizer, default_kernel
 from ipmcfab.learning.experiment_stats import N_BOOTSTRAP
 from ipmcfab.learning.timeaware import WearPrior, time_aware_kernel
@@ -54,23 +55,14 @@ AMPLITUDE_RANGE_V = (1.5, 3.0)
 IMAGE = Path(__file__).resolve().parents[1] / "docs" / "images" / "degradation_curve.png"
 
 
-def _gait_speeds(plant: RobotPlant, n: int) -> list[float]:
-    speeds = []
-    for _ in range(n):
-        plant.run(PAPER_LBBL_PHASES_DEG)
-        assert plant.last_run is not None
-        speeds.append(float(plant.last_run.speed_cm_min))
-    return speeds
-
-
 def curve(trials: int) -> dict[str, list[float]]:
     model = model_for_robot("LBBL")
     out = {}
     for preset in ("paper", "previous", "harsh"):
         options = plant_preset(preset, scatter_frac=0.0, speed_noise_cm_min=0.0)
-        out[f"nominal plant, {preset}"] = _gait_speeds(RobotPlant(model, options), trials)
+        out[f"nominal plant, {preset}"] = fixed_gait_speeds(RobotPlant(model, options), trials)
     robot0 = RobotPlant(model, PlantOptions(speed_noise_cm_min=0.0), seed=0)
-    out["robot seed 0 (Table 1 scatter), paper"] = _gait_speeds(robot0, trials)
+    out["robot seed 0 (Table 1 scatter), paper"] = fixed_gait_speeds(robot0, trials)
     return out
 
 
