@@ -10,6 +10,7 @@ import pytest
 from typer.testing import CliRunner
 
 from ipmcfab.cli import app
+from ipmcfab.dynamics.calibration import PAPER_SPEED_CM_MIN
 
 runner = CliRunner()
 
@@ -27,7 +28,8 @@ def test_simulate_with_a_calibration_estimates_the_parts(calibration_file: Path)
     assert data["calibration"].startswith("calibrated: 5 records of carrico2019-table1")
     # alpha is the estimate's own, from the calibrated coupling, not the 8.35 of Table 1's C
     assert 6.0 < data["alpha_n_per_c"] < 8.3
-    assert abs(data["speed_cm_min"] - 2.9) < 0.01  # the calibration fitted LBBL's speed
+    # the calibration fitted LBBL's speed
+    assert abs(data["speed_cm_min"] - PAPER_SPEED_CM_MIN) < 0.01
     assert data["grip"]["verdict"] == "crawls"
 
 
@@ -38,7 +40,7 @@ def test_simulate_band_and_grip_lines(calibration_file: Path) -> None:
     lines = r.stdout.splitlines()
     band = next(line for line in lines if line.startswith("  5-95 %:"))
     low, high = (float(x) for x in band.split()[2].split("-"))
-    assert low < 2.9 < 1.02 * high
+    assert low < PAPER_SPEED_CM_MIN < 1.02 * high
     assert lines[-1].startswith("grip: crawls:")
 
 

@@ -137,9 +137,15 @@ def test_scattered_robots_spread_like_table1() -> None:
     log_r = np.log([d.resistance_ohm / model.resistance_ohm for d in draws])
     log_k = np.log([d.stiffness_n_per_m / model.stiffness_n_per_m for d in draws])
     log_a = np.log([d.alpha_n_per_c / model.alpha_n_per_c for d in draws])
-    np.testing.assert_allclose(np.std(log_r[:, :2], axis=0), 0.438, rtol=0.12)
-    np.testing.assert_allclose(np.std(log_r[:, 2:], axis=0), 0.382, rtol=0.12)
-    np.testing.assert_allclose(np.std(log_k, axis=0), 0.490, rtol=0.12)
+    np.testing.assert_allclose(
+        np.std(log_r[:, :2], axis=0), TABLE1_LOG_SD[("resistance_ohm", "body")], rtol=0.12
+    )
+    np.testing.assert_allclose(
+        np.std(log_r[:, 2:], axis=0), TABLE1_LOG_SD[("resistance_ohm", "leg")], rtol=0.12
+    )
+    np.testing.assert_allclose(
+        np.std(log_k, axis=0), TABLE1_LOG_SD[("stiffness_n_per_m", "body")], rtol=0.12
+    )
     np.testing.assert_allclose(np.std(log_a, axis=0), ALPHA_LOG_SD, rtol=0.12)
     uniform = RobotPlant(model, PlantOptions(scatter_frac=0.2), seed=3).current_model
     assert not np.allclose(uniform.capacitance_f, draws[3].capacitance_f)

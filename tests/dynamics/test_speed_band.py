@@ -9,20 +9,10 @@ import numpy as np
 import pytest
 
 from ipmcfab.dynamics import PAPER_LBBL_PHASES_DEG, load_robot, simulate_speeds
+from ipmcfab.dynamics.calibration import PAPER_SPEED_CM_MIN
 from ipmcfab.dynamics.speed_band import speed_band
 from ipmcfab.errors import SpecError
 from ipmcfab.estimate.calibration_file import calibration_toml, load_calibration
-
-
-@pytest.fixture(scope="module")
-def calibration_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    from ipmcfab.cli.calibrate import dynamics_speed
-    from ipmcfab.estimate.calibrate import DEFAULT_DATASET, calibrate, load_dataset
-
-    result = calibrate(load_dataset(DEFAULT_DATASET), speed_model=dynamics_speed)
-    path = tmp_path_factory.mktemp("cal") / "cal.toml"
-    path.write_text(calibration_toml(result.calibration))
-    return path
 
 
 def test_measured_robots_have_no_band() -> None:
@@ -34,7 +24,7 @@ def test_measured_robots_have_no_band() -> None:
 def test_band_spreads_with_the_covariance(calibration_file: Path, tmp_path: Path) -> None:
     robot = load_robot("crawler-lbbl", calibration=calibration_file)
     point = float(simulate_speeds(robot.model, PAPER_LBBL_PHASES_DEG)[0])
-    assert point == pytest.approx(2.9, rel=2e-3)  # the calibration fitted this speed
+    assert point == pytest.approx(PAPER_SPEED_CM_MIN, rel=2e-3)  # the calibration fitted this speed
     band = speed_band(robot, PAPER_LBBL_PHASES_DEG, n=60)
     assert band.low < band.median < band.high
     assert band.low < point < 1.02 * band.high
