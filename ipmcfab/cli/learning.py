@@ -140,9 +140,10 @@ def hypotheses(
         results = run_hypotheses(rob, design, progress, jobs=jobs)
     if not results.runs:
         fail("interrupted before the first run finished: nothing was written")
-    write_results(results, out)
-    typer.echo(summary_table(summarize(results)))
-    for v in verdicts(results):
+    summary, found = summarize(results), verdicts(results)
+    write_results(results, out, summary, found)
+    typer.echo(summary_table(summary))
+    for v in found:
         typer.echo(f"{v.name}: {v.outcome} - {v.statement}")
     state = " (interrupted: partial)" if results.interrupted else ""
     typer.echo(

@@ -23,7 +23,13 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ipmcfab.io import atomic_directory
-from ipmcfab.learning.experiment_stats import Criterion, Interval
+from ipmcfab.learning.experiment_stats import (
+    CONFIDENCE,
+    N_BOOTSTRAP,
+    Criterion,
+    Interval,
+    format_count,
+)
 from ipmcfab.learning.experiments import (
     BO_BEST,
     BO_KNOWN,
@@ -46,14 +52,10 @@ __all__ = [
 ]
 
 
-def _fmt(value: float, budget: int) -> str:
-    return f">{budget}" if value > budget else f"{value:g}"
-
-
 def _ci(interval: Interval | None, budget: int) -> str:
     if interval is None:
         return ""
-    return f" [{_fmt(interval.low, budget)}, {_fmt(interval.high, budget)}]"
+    return f" [{format_count(interval.low, budget)}, {format_count(interval.high, budget)}]"
 
 
 def _share(count: int, n: int, interval: Interval | None) -> str:
@@ -76,9 +78,9 @@ def summary_table(rows: list[SummaryRow]) -> str:
         b = r.budget
         lines.append(
             f"| {r.part} | {r.method} | {r.noise} | {r.n_runs} | {b} | "
-            f"{_fmt(r.median_90, b)}{_ci(r.median_90_ci, b)} | "
+            f"{format_count(r.median_90, b)}{_ci(r.median_90_ci, b)} | "
             f"{_share(r.reached_90, r.n_runs, r.reached_90_ci)} | "
-            f"{_fmt(r.median_95, b)}{_ci(r.median_95_ci, b)} | "
+            f"{format_count(r.median_95, b)}{_ci(r.median_95_ci, b)} | "
             f"{_share(r.reached_95, r.n_runs, r.reached_95_ci)} | "
             f"{r.final_fraction_median:.3f} |"
         )
@@ -92,8 +94,8 @@ def _num(value: float) -> str:
 def _criterion_cells(c: Criterion, budgets: tuple[int, int]) -> tuple[str, str]:
     if c.name.startswith("median"):
         return (
-            f"{_fmt(c.a.point, budgets[0])}{_ci(c.a, budgets[0])}",
-            f"{_fmt(c.b.point, budgets[1])}{_ci(c.b, budgets[1])}",
+            f"{format_count(c.a.point, budgets[0])}{_ci(c.a, budgets[0])}",
+            f"{format_count(c.b.point, budgets[1])}{_ci(c.b, budgets[1])}",
         )
     return (
         f"{c.a.point:.3f} [{c.a.low:.3f}, {c.a.high:.3f}]",
@@ -157,8 +159,15 @@ def _verdict_dict(v: Verdict) -> dict[str, Any]:
     }
 
 
-def results_to_dict(results: HypothesisResults) -> dict[str, Any]:
-    """Everything as JSON-ready data (per-run scores included)."""
+def results_to_dict(
+    results: HypothesisResults,
+    summary: list[SummaryRow] | None = None,
+    found: list[Verdict] | None = None,
+) -> dict[str, Any]:
+    """Everything as JSON-ready data (per-run scores included); ``summary`` and ``found`` are
+    ``summarize(results)`` and ``verdicts(results)`` if already computed (they bootstrap)."""
+    summary = summarize(results) if summary is None else summary
+    found = verdicts(results) if found is None else found
     d = results.design
     return {
         "robot": results.robot,
@@ -209,9 +218,9 @@ def results_to_dict(results: HypothesisResults) -> dict[str, Any]:
                 "reached_90_ci": _interval_dict(r.reached_90_ci),
                 "reached_95_ci": _interval_dict(r.reached_95_ci),
             }
-            for r in summarize(results)
+            for r in summary
         ],
-        "verdicts": [_verdict_dict(v) for v in verdicts(results)],
+        "verdicts": [_verdict_dict(v) for v in found],
         "runs": [
             {
                 "part": run.part,
@@ -229,8 +238,13 @@ def results_to_dict(results: HypothesisResults) -> dict[str, Any]:
     }
 
 
-def results_to_markdown(results: HypothesisResults) -> str:
-    """The report: design, optimum, table, verdicts."""
+def results_to_markdown(
+    results: HypothesisResults,
+    summary: list[SummaryRow] | None = None,
+    found: list[Verdict] | None = None,
+) -> str:
+    """The report: design, optimum, table, verdicts (``summary`` and ``found`` as in
+    :func:`results_to_dict`)."""
     d = results.design
     opt = results.optimum
     snrs = ", ".join("none" if np.isinf(s) else f"SNR {s:g}" for s in d.snrs)
@@ -262,14 +276,16 @@ def results_to_markdown(results: HypothesisResults) -> str:
         f"{env.get('platform')}, {env.get('cpu_count')} CPUs."
     )
     lines.append(
-        "- Intervals: 95 % paired bootstrap over runs (2000 resamples, fixed seed); censored "
+        f"- Intervals: {100 * CONFIDENCE:g} % paired bootstrap over runs ({N_BOOTSTRAP} "
+        "resamples, fixed seed); censored "
         "runs bound a median from below only. A criterion holds when its whole interval is on "
         "the claim's side, does not hold when none of it is, and is undecided otherwise."
     )
     if results.interrupted:
         lines.append("- **Interrupted**: only the runs that finished are included.")
-    found = verdicts(results)
-    lines += ["", summary_table(summarize(results)), "", "## Verdicts", ""]
+    summary = summarize(results) if summary is None else summary
+    found = verdicts(results) if found is None else found
+    lines += ["", summary_table(summary), "", "## Verdicts", ""]
     for v in found:
         lines.append(f"- **{v.name}** ({v.outcome}): {v.statement}.")
     budgets = {r.method: r.budget for r in results.runs}
@@ -363,13 +379,23 @@ def _fig9(results: HypothesisResults, path: Path) -> None:
     fig.savefig(path, dpi=110)
 
 
-def write_results(results: HypothesisResults, out_dir: str | Path) -> Path:
-    """Write the Markdown, JSON and figures into ``out_dir`` (atomically); returns the folder."""
+def write_results(
+    results: HypothesisResults,
+    out_dir: str | Path,
+    summary: list[SummaryRow] | None = None,
+    found: list[Verdict] | None = None,
+) -> Path:
+    """Write the Markdown, JSON and figures into ``out_dir`` (atomically); returns the folder.
+    ``summary`` and ``found`` as in :func:`results_to_dict` (computed once here if not given)."""
+    summary = summarize(results) if summary is None else summary
+    found = verdicts(results) if found is None else found
     # merge: -o may name a folder that also holds the user's other files; keep them.
     with atomic_directory(out_dir, merge=True) as tmp:
-        (tmp / "hypotheses.md").write_text(results_to_markdown(results), encoding="utf-8")
+        (tmp / "hypotheses.md").write_text(
+            results_to_markdown(results, summary, found), encoding="utf-8"
+        )
         (tmp / "hypotheses.json").write_text(
-            json.dumps(results_to_dict(results), indent=1), encoding="utf-8"
+            json.dumps(results_to_dict(results, summary, found), indent=1), encoding="utf-8"
         )
         _fig6(results, tmp / "fig6_convergence.png")
         _fig9(results, tmp / "fig9_plant.png")

@@ -39,6 +39,7 @@ __all__ = [
     "Interval",
     "Criterion",
     "first_hits",
+    "format_count",
     "censored_median",
     "bootstrap_median",
     "bootstrap_fraction",
@@ -99,6 +100,11 @@ def first_hits(fractions: FloatArray, level: float) -> NDArray[np.int64]:
     reached = f >= level
     hits = np.where(reached.any(axis=1), reached.argmax(axis=1) + 1, f.shape[1] + 1)
     return np.asarray(hits, dtype=np.int64)
+
+
+def format_count(value: float, budget: int) -> str:
+    """An evaluation count as text: ``>budget`` for a run (or bound) past the budget."""
+    return f">{budget}" if value > budget else f"{value:g}"
 
 
 def censored_median(hits: NDArray[np.int64], budget: int) -> tuple[float, float]:

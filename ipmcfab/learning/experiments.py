@@ -31,7 +31,7 @@ import platform
 import signal
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from importlib import metadata
 from typing import Any
@@ -52,6 +52,7 @@ from ipmcfab.learning.experiment_stats import (
     compare_areas,
     compare_medians,
     first_hits,
+    format_count,
 )
 from ipmcfab.learning.objective import (
     MAX_GRID_GAITS,
@@ -64,7 +65,6 @@ from ipmcfab.learning.robots import model_objective, plant_objective
 from ipmcfab.learning.runner import (
     RunResult,
     check_evaluations,
-    evaluations_to_reach,
     make_optimizer,
     run_optimization,
 )
@@ -530,10 +530,6 @@ def run_hypotheses(
     )
 
 
-def _censored(values: Sequence[int | None], budget: int) -> FloatArray:
-    return np.array([budget + 1 if v is None else v for v in values], dtype=float)
-
-
 def _best(results: HypothesisResults, part: str) -> float:
     if part == "model":
         return results.optimum.speed_cm_min
@@ -561,21 +557,17 @@ def summarize(results: HypothesisResults) -> list[SummaryRow]:
         group = _group(results, part, method, noise)
         best = _best(results, part)
         budget = group[0].budget
-        hits = {
-            level: [evaluations_to_reach(r.result.score, level * best) for r in group]
-            for level in LEVELS
-        }
+        fractions = _fractions(results, group)
+        # (n_runs,) first evaluation reaching each level, budget + 1 for a run that never does.
+        hits = {level: first_hits(fractions, level) for level in LEVELS}
         stats = {}
-        for level, values in hits.items():
-            c = _censored(values, budget)
+        intervals = {}
+        for level, h in hits.items():
+            c = h.astype(float)
             stats[level] = (
                 float(np.median(c)),
                 tuple(float(q) for q in np.percentile(c, [25, 75])),
             )
-        fractions = _fractions(results, group)
-        intervals = {}
-        for level in LEVELS:
-            h = first_hits(fractions, level)
             intervals[level] = (bootstrap_median(h, budget), bootstrap_fraction(h <= budget))
         rows.append(
             SummaryRow(
@@ -584,8 +576,8 @@ def summarize(results: HypothesisResults) -> list[SummaryRow]:
                 noise=noise,
                 n_runs=len(group),
                 budget=budget,
-                reached_90=sum(v is not None for v in hits[0.90]),
-                reached_95=sum(v is not None for v in hits[0.95]),
+                reached_90=int(np.sum(hits[0.90] <= budget)),
+                reached_95=int(np.sum(hits[0.95] <= budget)),
                 median_90=stats[0.90][0],
                 iqr_90=(stats[0.90][1][0], stats[0.90][1][1]),
                 median_95=stats[0.95][0],
@@ -634,8 +626,10 @@ def compare(
     return Comparison(noise, a, b, criteria, outcome)
 
 
-def _count(value: float, budget: int) -> str:
-    return f">{budget}" if value > budget else f"{value:g}"
+def _counts(interval: Interval, budget: int) -> str:
+    """``point [low, high]`` of an interval of evaluation counts."""
+    low, high = format_count(interval.low, budget), format_count(interval.high, budget)
+    return f"{format_count(interval.point, budget)} [{low}, {high}]"
 
 
 def _account(c: Comparison, names: tuple[str, str], budgets: tuple[int, int]) -> str:
@@ -644,10 +638,7 @@ def _account(c: Comparison, names: tuple[str, str], budgets: tuple[int, int]) ->
     for crit in c.criteria:
         d = crit.difference
         if crit.name.startswith("median"):
-            a = f"{_count(crit.a.point, budgets[0])} [{_count(crit.a.low, budgets[0])}, "
-            a += f"{_count(crit.a.high, budgets[0])}]"
-            b = f"{_count(crit.b.point, budgets[1])} [{_count(crit.b.low, budgets[1])}, "
-            b += f"{_count(crit.b.high, budgets[1])}]"
+            a, b = _counts(crit.a, budgets[0]), _counts(crit.b, budgets[1])
             label = crit.name.replace("median evaluations to ", "to ")
         else:
             a = f"{crit.a.point:.3f} [{crit.a.low:.3f}, {crit.a.high:.3f}]"
