@@ -29,7 +29,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from ipmcfab.dynamics.chain import GRAVITY_M_S2, ChainModel
+from ipmcfab.dynamics.chain import FRICTION_COEFFICIENT, GRAVITY_M_S2, ChainModel
 from ipmcfab.dynamics.drive import DEFAULT_DRIVE, Drive
 from ipmcfab.dynamics.electrical import GRIP_REFERENCE_V
 
@@ -130,10 +130,8 @@ def grip_check(model: ChainModel, drive: Drive = DEFAULT_DRIVE) -> GripCheck:
     With ``friction_coefficient = inf`` (the viscous model) the balance has no meaning; the
     chain's default mu is used instead, so the verdict always speaks of a real tube.
     """
-    from ipmcfab.dynamics.chain import FRICTION_COEFFICIENT
-
-    mu = model.friction_coefficient if np.isfinite(model.friction_coefficient) else None
-    mu = FRICTION_COEFFICIENT if mu is None else mu
+    finite = np.isfinite(model.friction_coefficient)
+    mu = model.friction_coefficient if finite else FRICTION_COEFFICIENT
     amplitude = drive.amplitudes(model.n_actuators)
     omega = 2 * np.pi * drive.frequency_hz
     tau = model.time_constant_s
