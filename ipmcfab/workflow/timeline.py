@@ -40,7 +40,7 @@ def print_rows(parts: Sequence[PartBuild]) -> list[TimelineRow]:
         moves_min = part.gcode_info.estimated_time_s / 60.0
         # A two-tool print also waits for each tool to reheat after its standby (an upper
         # bound, from gcode-info); a one-tool print has no such waits.
-        tools = getattr(part.gcode_info, "tools", None) or ()  # a one-tool summary may lack it
+        tools = part.gcode_info.tools or ()  # None on a one-tool print
         reheat_min = sum(t.reheat_wait_s for t in tools if math.isfinite(t.reheat_wait_s)) / 60
         for k, role in enumerate(part.roles):
             duration = moves_min + reheat_min + PRINT_SETUP_MIN

@@ -60,14 +60,14 @@ def test_prints_come_first_one_after_another() -> None:
         copies=2,
         roles=("body 1", "body 2"),
         files={"gcode": "b.gcode"},
-        gcode_info=SimpleNamespace(estimated_time_s=600.0),
+        gcode_info=SimpleNamespace(estimated_time_s=600.0, tools=None),
     )
     leg = SimpleNamespace(
         name="leg",
         copies=1,
         roles=("leg 1 (rear)",),
         files={"gcode": "l.gcode"},
-        gcode_info=SimpleNamespace(estimated_time_s=120.0),
+        gcode_info=SimpleNamespace(estimated_time_s=120.0, tools=None),
     )
     timeline = build_timeline([body, leg], _protocol())  # type: ignore[list-item]
     prints = [r for r in timeline.rows if r.stage == "print"]
