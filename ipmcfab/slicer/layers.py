@@ -19,7 +19,14 @@ from ipmcfab.errors import MeshError, SliceError
 from ipmcfab.progress import ProgressCallback, report
 from ipmcfab.slicer.meshes import SolidMesh
 
-__all__ = ["Layers", "layer_tops_mm", "slice_layers", "contours_to_geometry", "COLLINEAR_MM"]
+__all__ = [
+    "Layers",
+    "layer_tops_mm",
+    "slice_layers",
+    "contours_to_geometry",
+    "to_manifold",
+    "COLLINEAR_MM",
+]
 
 #: Tolerance for dropping collinear section vertices (mm); far below any printed feature.
 COLLINEAR_MM = 1e-5
@@ -94,7 +101,8 @@ def contours_to_geometry(contours: list[NDArray[np.float64]]) -> BaseGeometry:
     return out
 
 
-def _to_manifold(mesh: SolidMesh) -> manifold3d.Manifold:
+def to_manifold(mesh: SolidMesh) -> manifold3d.Manifold:
+    """``mesh`` as a manifold3d solid; a :class:`MeshError` if it is not a closed solid."""
     m = manifold3d.Manifold(
         manifold3d.Mesh(
             vert_properties=np.asarray(mesh.vertices, dtype=np.float32),
@@ -119,7 +127,7 @@ def slice_layers(
     """
     height = float(mesh.bounds[1, 2])
     tops, heights = layer_tops_mm(height, layer_height_mm, first_layer_mm)
-    solid = _to_manifold(mesh)
+    solid = to_manifold(mesh)
     sections = []
     for i, z in enumerate(tops - heights / 2):
         contours = solid.slice(float(z)).to_polygons()

@@ -15,6 +15,7 @@ import shapely
 from shapely.geometry import Polygon
 from shapely.geometry.polygon import orient
 
+from ipmcfab.slicer.layers import to_manifold
 from ipmcfab.slicer.masked import MaskedSliceResult
 
 if TYPE_CHECKING:
@@ -48,13 +49,7 @@ def material_solids(result: MaskedSliceResult) -> tuple[trimesh.Trimesh, trimesh
             continue
         prism = _cross_section(polys).extrude(layer.height_mm)
         prisms.append(prism.translate((0.0, 0.0, layer.top_z_mm - layer.height_mm)))
-    solid = result.solid
-    whole = manifold3d.Manifold(
-        manifold3d.Mesh(
-            vert_properties=np.asarray(solid.vertices, dtype=np.float32),
-            tri_verts=np.asarray(solid.faces, dtype=np.uint32),
-        )
-    )
+    whole = to_manifold(result.solid)
     mask = manifold3d.Manifold.batch_boolean(prisms, manifold3d.OpType.Add)
     body = whole - mask
     shift = -np.asarray(result.offset_mm, dtype=float)
