@@ -8,9 +8,10 @@ anything else to the input spec (``wall_mm=1.0``; on a robot ``body.wall_mm=1.0`
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Protocol, TypeVar
 
 from ipmcfab.errors import PrintabilityError
 from ipmcfab.progress import ProgressCallback
@@ -23,7 +24,24 @@ from ipmcfab.specs.printer import Printer, load_printer
 if TYPE_CHECKING:
     from ipmcfab.geometry import Part
 
-__all__ = ["SliceJob", "RoutedOverrides", "route_overrides", "slice_input"]
+__all__ = [
+    "SliceJob",
+    "RoutedOverrides",
+    "route_overrides",
+    "slice_stock",
+    "load_parts",
+    "slice_each",
+    "slice_input",
+]
+
+
+class _Named(Protocol):
+    @property
+    def name(self) -> str: ...
+
+
+PartT = TypeVar("PartT", bound=_Named)
+ResultT = TypeVar("ResultT")
 
 
 @dataclass(frozen=True)
@@ -66,6 +84,41 @@ def route_overrides(items: tuple[str, ...]) -> RoutedOverrides:
     return RoutedOverrides(tuple(material), tuple(printer), tuple(settings), tuple(spec))
 
 
+def slice_stock(
+    material: str, printer: str, layer_height_mm: float | None, overrides: tuple[str, ...]
+) -> tuple[RoutedOverrides, Material, Printer, SliceSettings]:
+    """The routed ``--set`` items and the material, printer and settings they modify."""
+    routed = route_overrides(tuple(overrides))
+    mat = load_material(material, routed.material)
+    prn = load_printer(printer, routed.printer)
+    settings = settings_from_overrides(routed.settings, layer_height_mm=layer_height_mm)
+    return routed, mat, prn, settings
+
+
+def load_parts(source: str | Path, spec_overrides: tuple[str, ...]) -> tuple[bool, list[Part]]:
+    """(is it a robot, its distinct parts) of a spec, preset or mesh file, through the importer."""
+    from ipmcfab.geometry import Assembly, load_input
+
+    loaded = load_input(source, spec_overrides)
+    if isinstance(loaded, Assembly):
+        return True, list(loaded.parts.values())
+    return False, [loaded]
+
+
+def slice_each(
+    parts: Sequence[PartT], printer: Printer, slice_one: Callable[[PartT], ResultT]
+) -> tuple[ResultT, ...]:
+    """``slice_one`` of each part; a part's :class:`PrintabilityError` names it and ``printer``."""
+    results = []
+    for part in parts:
+        try:
+            results.append(slice_one(part))
+        except PrintabilityError as exc:
+            msg = f"{part.name} on {printer.name}: {exc}"
+            raise PrintabilityError(msg, field=exc.field) from exc
+    return tuple(results)
+
+
 def slice_input(
     source: str | Path,
     material: str = "xr-resin",
@@ -83,34 +136,24 @@ def slice_input(
     cannot make (larger than the build volume, nothing wide enough to print, or left-out
     features under ``strict``), and the slicer's errors; nothing is written.
     """
-    routed = route_overrides(tuple(overrides))
-    mat = load_material(material, routed.material)
-    prn = load_printer(printer, routed.printer)
-    settings = settings_from_overrides(routed.settings, layer_height_mm=layer_height_mm)
+    routed, mat, prn, settings = slice_stock(material, printer, layer_height_mm, overrides)
     # A clean binary STL is sliced as it is; anything else goes through the importer, which
     # repairs what it can (and imports trimesh, which the clean path never needs).
     clean = None
     if str(source).lower().endswith(".stl") and not routed.spec:
         clean = read_clean_stl(source)
-    parts: list[Part | SolidMesh]
+    parts: Sequence[Part | SolidMesh]
     if clean is not None:
         is_robot, parts = False, [clean]
     else:
-        from ipmcfab.geometry import Assembly, load_input
-
-        loaded = load_input(source, routed.spec)
-        is_robot = isinstance(loaded, Assembly)
-        parts = list(loaded.parts.values()) if isinstance(loaded, Assembly) else [loaded]
-    results = []
-    for part in parts:
-        try:
-            results.append(slice_part(part, mat, prn, settings, progress, strict=strict))
-        except PrintabilityError as exc:
-            raise PrintabilityError(f"{part.name} on {prn.name}: {exc}", field=exc.field) from exc
+        is_robot, parts = load_parts(source, routed.spec)
+    results = slice_each(
+        parts, prn, lambda part: slice_part(part, mat, prn, settings, progress, strict=strict)
+    )
     return SliceJob(
         source=str(source),
         is_robot=is_robot,
-        results=tuple(results),
+        results=results,
         material=mat,
         printer=prn,
         settings=settings,

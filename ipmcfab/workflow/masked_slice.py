@@ -12,21 +12,21 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ipmcfab.errors import PrintabilityError
 from ipmcfab.process.masking import plan_mask
 from ipmcfab.progress import ProgressCallback
-from ipmcfab.slicer.jobs import route_overrides
+from ipmcfab.slicer.jobs import load_parts, slice_each, slice_stock
 from ipmcfab.slicer.mask import DEFAULT_MASK_MODE, MaskMode
 from ipmcfab.slicer.masked import MaskedSliceResult, slice_masked
 from ipmcfab.slicer.preview import preview_png
-from ipmcfab.slicer.settings import SliceSettings, settings_from_overrides
+from ipmcfab.slicer.settings import SliceSettings
 from ipmcfab.specs.mask import MaskMaterial, load_mask_material
-from ipmcfab.specs.materials import Material, load_material
-from ipmcfab.specs.printer import Printer, load_printer
+from ipmcfab.specs.materials import Material
+from ipmcfab.specs.printer import Printer
 
 if TYPE_CHECKING:
     import trimesh
 
+    from ipmcfab.geometry import Part
     from ipmcfab.geometry.assembly import Assembly
     from ipmcfab.workflow.results import PartBuild
 
@@ -69,27 +69,21 @@ def slice_masked_input(
     recipe: str = MASK_RECIPE,
 ) -> MaskedSliceJob:
     """Load ``source`` and slice each distinct part with ``mask_material`` on its gaps."""
-    from ipmcfab.geometry import Assembly, load_input
     from ipmcfab.specs.chemistry import load_chemistry_recipe
 
-    routed = route_overrides(tuple(overrides))
     mask = load_mask_material(mask_material)
-    mat = load_material(material, routed.material)
-    prn = load_printer(printer, routed.printer)
+    routed, mat, prn, settings = slice_stock(material, printer, layer_height_mm, overrides)
     chemistry = load_chemistry_recipe(recipe)
-    settings = settings_from_overrides(routed.settings, layer_height_mm=layer_height_mm)
-    loaded = load_input(source, routed.spec)
-    is_robot = isinstance(loaded, Assembly)
-    parts = list(loaded.parts.values()) if isinstance(loaded, Assembly) else [loaded]
+    # A plain mesh has no electrode regions: the importer's Part is what the mask plan reads.
+    is_robot, parts = load_parts(source, routed.spec)
     bead = mask.masking.bead_width_ratio * prn.nozzle_diameter_mm
-    results = []
-    for part in parts:
+
+    def slice_one(part: Part) -> MaskedSliceResult:
         plan = plan_mask(part, mask, chemistry, mask_mode, bead)
-        try:
-            results.append(slice_masked(part, mat, plan, prn, settings, progress, strict=strict))
-        except PrintabilityError as exc:
-            raise PrintabilityError(f"{part.name} on {prn.name}: {exc}", field=exc.field) from exc
-    return MaskedSliceJob(str(source), is_robot, tuple(results), mat, mask, prn, settings)
+        return slice_masked(part, mat, plan, prn, settings, progress, strict=strict)
+
+    results = slice_each(parts, prn, slice_one)
+    return MaskedSliceJob(str(source), is_robot, results, mat, mask, prn, settings)
 
 
 def masked_preview_png(result: MaskedSliceResult, title: str) -> bytes:
