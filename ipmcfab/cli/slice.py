@@ -135,11 +135,10 @@ def slice_command(
     _one_blas_thread()
     from ipmcfab.slicer import analyze_gcode, preview_png, slice_input
 
-    if mask_mode is not None and mask_material is None:
-        raise SliceError(
-            "mask_mode is given without a mask material to print: name one (fep-mask)",
-            field="mask_mode",
-        )
+    if mask_mode is not None or mask_material is not None:  # refused before minutes of slicing
+        from ipmcfab.slicer.mask import resolve_mask_mode
+
+        resolve_mask_mode(mask_mode, mask_material)
     if preview is not None and preview.is_dir():  # before minutes of slicing, not after
         raise SliceError(f"--preview {preview} is a folder: give a file name ending in .png")
     with progress_bar("slicing", enabled=not quiet) as progress:
@@ -159,7 +158,7 @@ def slice_command(
                 tuple(set_),
                 progress,
                 strict,
-                _mask_mode(mask_mode or "through-wall"),
+                mask_mode,
             )
     stem = Path(str(source)).stem
     # Everything (G-code and previews) is rendered first and written together, so a bad
@@ -210,12 +209,6 @@ def slice_command(
         typer.echo(f"wrote {path}  ({r.name}, {made} on {job.printer.name})")
         for line in _info_lines(info):
             typer.echo(line)
-
-
-def _mask_mode(text: str) -> Any:
-    if text not in ("through-wall", "skin"):
-        raise SliceError(f"mask_mode {text!r}: choose 'through-wall' or 'skin'", field="mask_mode")
-    return text
 
 
 @app.command("gcode-info")

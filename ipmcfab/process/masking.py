@@ -17,7 +17,13 @@ from ipmcfab.errors import SliceError
 from ipmcfab.process.depth import penetration_depth
 from ipmcfab.process.hydrolysis import hydrolysis_time
 from ipmcfab.process.segmentation import Cut, segment
-from ipmcfab.slicer.mask import DEFAULT_MASK_MODE, MASK_MODES, MaskedGap, MaskMode, MaskPlan
+from ipmcfab.slicer.mask import (
+    DEFAULT_MASK_MODE,
+    MaskedGap,
+    MaskMode,
+    MaskPlan,
+    resolve_mask_mode,
+)
 from ipmcfab.specs.chemistry import ChemistryRecipe
 
 if TYPE_CHECKING:
@@ -54,8 +60,7 @@ def plan_mask(
     bead_mm : the mask's bead width (the skin is at least one bead). temperature_c : bath
     temperature (default the recipe's reference). Raises SliceError for a part with no gap.
     """
-    if mode not in MASK_MODES:
-        raise SliceError(f"mask_mode {mode!r}: choose {' or '.join(MASK_MODES)}", field="mask_mode")
+    mode = resolve_mask_mode(mode, mask.name)
     cuts: Sequence[Cut] = segment(part, recipe.segmentation.gap_width_mm).cuts
     if not cuts:
         raise SliceError(
@@ -101,15 +106,9 @@ def plan_masks(
     from ipmcfab.specs.mask import load_mask_material
 
     if mask_material is None:
-        if mask_mode is not None:
-            raise SliceError(
-                "mask_mode is given without a mask material to print: name one (fep-mask)",
-                field="mask_mode",
-            )
+        resolve_mask_mode(mask_mode, None)  # refuses a mode without a mask
         return None
-    mode = DEFAULT_MASK_MODE if mask_mode is None else mask_mode
-    if mode not in MASK_MODES:
-        raise SliceError(f"mask_mode {mode!r}: choose {' or '.join(MASK_MODES)}", field="mask_mode")
+    mode = resolve_mask_mode(mask_mode, mask_material)
     mask = load_mask_material(mask_material)
     bead = mask.masking.bead_width_ratio * nozzle_diameter_mm
     return {part.name: plan_mask(part, mask, recipe, mode, bead) for part, _ in parts_of(item)}

@@ -39,7 +39,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Literal, overload
 
 import numpy as np
 import shapely
@@ -48,6 +48,7 @@ from shapely.geometry import LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 from shapely.ops import nearest_points
 
+from ipmcfab.errors import SliceError
 from ipmcfab.slicer.regions import LayerRegions
 
 if TYPE_CHECKING:
@@ -57,6 +58,7 @@ __all__ = [
     "MaskMode",
     "MASK_MODES",
     "DEFAULT_MASK_MODE",
+    "resolve_mask_mode",
     "MaskedGap",
     "MaskPlan",
     "layer_strips",
@@ -71,6 +73,35 @@ MASK_MODES: tuple[MaskMode, ...] = ("through-wall", "skin")
 #: verified (ipmc-notes 1.3). Skin mode keeps the wall's core precursor (it converts to ionomer
 #: like the rest) and uses less mask.
 DEFAULT_MASK_MODE: MaskMode = "through-wall"
+
+
+@overload
+def resolve_mask_mode(mode: str | None, mask_material: str) -> MaskMode: ...
+@overload
+def resolve_mask_mode(mode: str | None, mask_material: None) -> None: ...
+@overload
+def resolve_mask_mode(mode: str | None, mask_material: str | None) -> MaskMode | None: ...
+def resolve_mask_mode(mode: str | None, mask_material: str | None) -> MaskMode | None:
+    """The mask mode asked for (``DEFAULT_MASK_MODE`` if None), or None without a mask.
+
+    mask_material : the mask's name (None: no mask). Raises SliceError (field ``mask_mode``)
+    for a mode that is not one of ``MASK_MODES``, or a mode given without a mask material.
+    """
+    if mask_material is None:
+        if mode is not None:
+            raise SliceError(
+                "mask_mode is given without a mask material to print: name one (fep-mask)",
+                field="mask_mode",
+            )
+        return None
+    if mode is None:
+        return DEFAULT_MASK_MODE
+    for known in MASK_MODES:
+        if mode == known:
+            return known
+    choices = " or ".join(repr(m) for m in MASK_MODES)
+    raise SliceError(f"mask_mode {mode!r}: choose {choices}", field="mask_mode")
+
 
 #: Step along a cut's centreline when it runs within a layer (mm): a cut that is not vertical
 #: gets one strip per step. assumption: a quarter of a bead, well under any strip width.

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 from ipmcfab.process.masking import plan_mask
 from ipmcfab.progress import ProgressCallback
 from ipmcfab.slicer.jobs import load_parts, slice_each, slice_stock
-from ipmcfab.slicer.mask import DEFAULT_MASK_MODE, MaskMode
+from ipmcfab.slicer.mask import resolve_mask_mode
 from ipmcfab.slicer.masked import MaskedSliceResult, slice_masked
 from ipmcfab.slicer.preview import preview_png
 from ipmcfab.slicer.settings import SliceSettings
@@ -65,12 +65,16 @@ def slice_masked_input(
     overrides: tuple[str, ...] = (),
     progress: ProgressCallback | None = None,
     strict: bool = False,
-    mask_mode: MaskMode = DEFAULT_MASK_MODE,
+    mask_mode: str | None = None,
     recipe: str = MASK_RECIPE,
 ) -> MaskedSliceJob:
-    """Load ``source`` and slice each distinct part with ``mask_material`` on its gaps."""
+    """Load ``source`` and slice each distinct part with ``mask_material`` on its gaps.
+
+    mask_mode : one of ``MASK_MODES`` (None: ``DEFAULT_MASK_MODE``).
+    """
     from ipmcfab.specs.chemistry import load_chemistry_recipe
 
+    mode = resolve_mask_mode(mask_mode, mask_material)
     mask = load_mask_material(mask_material)
     routed, mat, prn, settings = slice_stock(material, printer, layer_height_mm, overrides)
     chemistry = load_chemistry_recipe(recipe)
@@ -79,7 +83,7 @@ def slice_masked_input(
     bead = mask.masking.bead_width_ratio * prn.nozzle_diameter_mm
 
     def slice_one(part: Part) -> MaskedSliceResult:
-        plan = plan_mask(part, mask, chemistry, mask_mode, bead)
+        plan = plan_mask(part, mask, chemistry, mode, bead)
         return slice_masked(part, mat, plan, prn, settings, progress, strict=strict)
 
     results = slice_each(parts, prn, slice_one)

@@ -13,13 +13,13 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ipmcfab import __version__
-from ipmcfab.errors import SliceError, SpecError
+from ipmcfab.errors import SpecError
 from ipmcfab.geometry import MESH_SUFFIXES, Assembly, Part, load_input
 from ipmcfab.io import atomic_directory, check_output_folder
 from ipmcfab.progress import ProgressCallback, report
 from ipmcfab.resources import find_preset
 from ipmcfab.slicer import SliceSettings
-from ipmcfab.slicer.mask import MASK_MODES
+from ipmcfab.slicer.mask import DEFAULT_MASK_MODE, MaskMode, resolve_mask_mode
 from ipmcfab.specs.chemistry import ChemistryRecipe, load_chemistry_recipe
 from ipmcfab.specs.mask import MaskMaterial, load_mask_material
 from ipmcfab.specs.materials import Material, load_material
@@ -72,20 +72,7 @@ class _Stock:
     recipe: ChemistryRecipe
     settings: SliceSettings
     mask: MaskMaterial | None = None
-    mask_mode: str = "through-wall"
-
-
-def check_mask_mode(mode: str | None, mask_material: str | None) -> str:
-    """Return ``mode`` (default through-wall) if it is a mask mode, else raise SliceError."""
-    if mode is not None and mask_material is None:
-        raise SliceError(
-            "mask_mode is given without a mask material to print: name one (fep-mask)",
-            field="mask_mode",
-        )
-    mode = mode or "through-wall"
-    if mode not in MASK_MODES:
-        raise SliceError(f"mask_mode {mode!r}: choose 'through-wall' or 'skin'", field="mask_mode")
-    return mode
+    mask_mode: MaskMode = DEFAULT_MASK_MODE
 
 
 def _written_by_build(out: Path) -> bool:
@@ -286,7 +273,7 @@ def build(
         load_chemistry_recipe(RECIPE),
         SliceSettings(),
         None if mask_material is None else load_mask_material(mask_material),
-        check_mask_mode(mask_mode, mask_material),
+        resolve_mask_mode(mask_mode, mask_material) or DEFAULT_MASK_MODE,
     )
     pieces = distinct_parts(loaded)
     labels = stage_names([p.name for p, _ in pieces], isinstance(loaded, Assembly))
