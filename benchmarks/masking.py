@@ -114,9 +114,9 @@ def main() -> None:
     )
     for name in args.part or ("linear-actuator", "gripper"):
         part = load_input(name, tuple(args.set))
-        bead = mask.masking.bead_width_ratio * printer.nozzle_diameter_mm
-        plan = plan_mask(part, mask, recipe, "through-wall", bead)
-        skin = plan_mask(part, mask, recipe, "skin", bead)
+        nozzle = printer.nozzle_diameter_mm
+        plan = plan_mask(part, mask, recipe, "through-wall", nozzle_diameter_mm=nozzle)
+        skin = plan_mask(part, mask, recipe, "skin", nozzle_diameter_mm=nozzle)
         single = analyze_gcode(slice_part(part, material, printer).gcode)
         result = slice_masked(part, material, plan, printer)
         skin_result = slice_masked(part, material, skin, printer)

@@ -52,15 +52,18 @@ def plan_mask(
     mask: MaskMaterial,
     recipe: ChemistryRecipe,
     mode: MaskMode = DEFAULT_MASK_MODE,
-    bead_mm: float = 0.25,
+    *,
+    nozzle_diameter_mm: float,
     temperature_c: float | None = None,
 ) -> MaskPlan:
     """Plan the mask of ``part``: which gaps, how wide, how deep.
 
-    bead_mm : the mask's bead width (the skin is at least one bead). temperature_c : bath
+    nozzle_diameter_mm : the printer's nozzle (mm); the mask's bead is its
+    ``bead_width_ratio`` times that (the skin is at least one bead). temperature_c : bath
     temperature (default the recipe's reference). Raises SliceError for a part with no gap.
     """
     mode = resolve_mask_mode(mode, mask.name)
+    bead_mm = mask.masking.bead_width_ratio * nozzle_diameter_mm
     cuts: Sequence[Cut] = segment(part, recipe.segmentation.gap_width_mm).cuts
     if not cuts:
         raise SliceError(
@@ -110,5 +113,7 @@ def plan_masks(
         return None
     mode = resolve_mask_mode(mask_mode, mask_material)
     mask = load_mask_material(mask_material)
-    bead = mask.masking.bead_width_ratio * nozzle_diameter_mm
-    return {part.name: plan_mask(part, mask, recipe, mode, bead) for part, _ in parts_of(item)}
+    return {
+        part.name: plan_mask(part, mask, recipe, mode, nozzle_diameter_mm=nozzle_diameter_mm)
+        for part, _ in parts_of(item)
+    }

@@ -142,7 +142,7 @@ class MaskPlan:
     gaps: tuple[MaskedGap, ...]
     mask: MaskMaterial
     hydrolysis_note: str
-    bead_mm: float = 0.25
+    bead_mm: float
 
     @property
     def strip_area_mm2(self) -> float:
@@ -199,7 +199,8 @@ def strip_in_layer(
     skin_depth_mm: float,
     skin_band: BaseGeometry | None = None,
     others: Sequence[tuple[np.ndarray, float]] = (),
-    bead_mm: float = 0.25,
+    *,
+    bead_mm: float,
 ) -> BaseGeometry:
     """The strip of one gap through ``section`` at ``point_xy`` (a point on the face, mm).
 
@@ -305,7 +306,7 @@ def layer_strips(
                 plan.skin_depth_mm,
                 band,
                 [q for k, q in enumerate(points) if k != i],
-                plan.bead_mm,
+                bead_mm=plan.bead_mm,
             )
             for i, (xy, width) in enumerate(points)
         ]

@@ -209,14 +209,15 @@ def _tower_square(
     )
 
 
-def mask_slice_settings(settings: SliceSettings, plan: MaskPlan, printer: Printer) -> SliceSettings:
-    """The slicer settings of the mask tool: the part's, with the mask's narrower bead.
+def mask_slice_settings(settings: SliceSettings, plan: MaskPlan) -> SliceSettings:
+    """The slicer settings of the mask tool: the part's, with the mask's narrower bead
+    (``plan.bead_mm``).
 
     A strip is a few beads across (1 x 0.8 mm on the preset), so the rounded ends of its beads
     weigh: with the part's 0.45 mm bead the mask's deposit stood 14 % of the strip area out of
     it, with 0.25 mm about 1 % (docs/masking.md). The bead limits follow the width.
     """
-    width = plan.mask.masking.bead_width_ratio * printer.nozzle_diameter_mm
+    width = plan.bead_mm
     return settings.model_copy(
         update={
             # A skin is one mask bead deep and a few mm long: its two round ends already
@@ -272,7 +273,7 @@ def slice_masked(
     if not mesh.is_watertight or not mesh.is_volume:
         raise MeshError(f"mesh of {name} is not watertight (has holes or open edges): repair it")
     mask = plan.mask.as_material()
-    mask_settings = mask_slice_settings(settings, plan, printer)
+    mask_settings = mask_slice_settings(settings, plan)
     check_compatible(settings, material, printer)
     check_compatible(mask_settings, mask, printer)
     solid = SolidMesh.from_trimesh(mesh, name)

@@ -80,10 +80,9 @@ def slice_masked_input(
     chemistry = load_chemistry_recipe(recipe)
     # A plain mesh has no electrode regions: the importer's Part is what the mask plan reads.
     is_robot, parts = load_parts(source, routed.spec)
-    bead = mask.masking.bead_width_ratio * prn.nozzle_diameter_mm
 
     def slice_one(part: Part) -> MaskedSliceResult:
-        plan = plan_mask(part, mask, chemistry, mode, bead)
+        plan = plan_mask(part, mask, chemistry, mode, nozzle_diameter_mm=prn.nozzle_diameter_mm)
         return slice_masked(part, mat, plan, prn, settings, progress, strict=strict)
 
     results = slice_each(parts, prn, slice_one)

@@ -133,8 +133,8 @@ def masked_slice_stage(
     from ipmcfab.workflow.masked_slice import masked_preview_png
 
     folder = part_folder(part)
-    bead = stock.mask.masking.bead_width_ratio * stock.printer.nozzle_diameter_mm
-    plan = plan_mask(part, stock.mask, stock.recipe, stock.mask_mode, bead)
+    nozzle = stock.printer.nozzle_diameter_mm
+    plan = plan_mask(part, stock.mask, stock.recipe, stock.mask_mode, nozzle_diameter_mm=nozzle)
     result = slice_masked(part, stock.material, plan, stock.printer, stock.settings, progress)
     info = analyze_gcode(result.gcode)
     title = (

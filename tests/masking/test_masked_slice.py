@@ -26,6 +26,8 @@ from ipmcfab.specs.printer import load_printer
 from .oracle import expected_strips, skin_strips, tool_deposit
 
 SMALL = ("height_mm=1", "pocket_height_mm=0.5")
+#: The nozzle the mask plans are sized for: the printer the tests slice on (mm).
+NOZZLE_MM = load_printer("ipmc-printer").nozzle_diameter_mm
 #: sha256 of the G-code of linear-actuator with SMALL, computed with the code of main at
 #: 4adbb9d (the slicer's 1 nm section rounding merged, no mask code yet): the single-material
 #: path must not change.
@@ -35,7 +37,12 @@ MAIN_SHA256 = "80b695c137b7dae9cf17ab21b55c1bf8f8ea0952942bb28feb47921824c03cbb"
 @pytest.fixture(scope="module")
 def masked():
     part = load_input("linear-actuator", SMALL)
-    plan = plan_mask(part, load_mask_material("fep-mask"), load_chemistry_recipe("carrico2019"))
+    plan = plan_mask(
+        part,
+        load_mask_material("fep-mask"),
+        load_chemistry_recipe("carrico2019"),
+        nozzle_diameter_mm=NOZZLE_MM,
+    )
     result = slice_masked(part, load_material("xr-resin"), plan, load_printer("ipmc-printer"))
     single = slice_part(part, load_material("xr-resin"), load_printer("ipmc-printer"))
     return part, result, single
@@ -86,7 +93,12 @@ def test_tools_cover_their_regions_layer_by_layer(masked):
 @pytest.fixture(scope="module")
 def gripper():
     part = load_input("gripper")
-    plan = plan_mask(part, load_mask_material("fep-mask"), load_chemistry_recipe("carrico2019"))
+    plan = plan_mask(
+        part,
+        load_mask_material("fep-mask"),
+        load_chemistry_recipe("carrico2019"),
+        nozzle_diameter_mm=NOZZLE_MM,
+    )
     return part, slice_masked(part, load_material("xr-resin"), plan, load_printer("ipmc-printer"))
 
 
@@ -194,7 +206,9 @@ def test_without_a_mask_the_gcode_is_unchanged_from_main():
 def test_skin_mode_is_widened_by_twice_the_front():
     part = load_input("linear-actuator", SMALL)
     recipe = load_chemistry_recipe("carrico2019")
-    plan = plan_mask(part, load_mask_material("fep-mask"), recipe, "skin")
+    plan = plan_mask(
+        part, load_mask_material("fep-mask"), recipe, "skin", nozzle_diameter_mm=NOZZLE_MM
+    )
     # front = rate x (depth / rate + dwell) in the linear model: depth + 1.3 um/min x 240 min
     assert plan.front_mm == pytest.approx(
         plan.gaps[0].strip_width_mm / 2 - plan.gaps[0].gap_width_mm / 2, rel=1e-9
@@ -205,15 +219,22 @@ def test_skin_mode_is_widened_by_twice_the_front():
     mask = load_mask_material("fep-mask").masking
     rule = max(
         (recipe.plating.pt_penetration_um + mask.skin_margin_um) * 1e-3,
-        mask.bead_width_ratio * load_printer("ipmc-printer").nozzle_diameter_mm,
+        mask.bead_width_ratio * NOZZLE_MM,
     )
-    assert plan.skin_depth_mm == pytest.approx(rule) == pytest.approx(0.25)
+    # on fep-mask one bead is deeper than the recipe's skin
+    assert (
+        plan.skin_depth_mm
+        == pytest.approx(rule)
+        == pytest.approx(mask.bead_width_ratio * NOZZLE_MM)
+    )
 
 
 def test_skin_mode_keeps_the_mask_in_the_skin():
     part = load_input("linear-actuator", SMALL)
     recipe = load_chemistry_recipe("carrico2019")
-    plan = plan_mask(part, load_mask_material("fep-mask"), recipe, "skin")
+    plan = plan_mask(
+        part, load_mask_material("fep-mask"), recipe, "skin", nozzle_diameter_mm=NOZZLE_MM
+    )
     result = slice_masked(part, load_material("xr-resin"), plan, load_printer("ipmc-printer"))
     for layer in result.layers[2:-2]:
         t1 = tool_deposit(layer, 1)
@@ -255,7 +276,9 @@ def _skin_bounds(part, result) -> list[tuple[float, float, float, float, float]]
 def _skin_slice(name, overrides=()):
     part = load_input(name, overrides)
     recipe = load_chemistry_recipe("carrico2019")
-    plan = plan_mask(part, load_mask_material("fep-mask"), recipe, "skin")
+    plan = plan_mask(
+        part, load_mask_material("fep-mask"), recipe, "skin", nozzle_diameter_mm=NOZZLE_MM
+    )
     return part, slice_masked(part, load_material("xr-resin"), plan, load_printer("ipmc-printer"))
 
 
