@@ -210,8 +210,7 @@ def _tower_square(
 
 
 def mask_slice_settings(settings: SliceSettings, plan: MaskPlan) -> SliceSettings:
-    """The slicer settings of the mask tool: the part's, with the mask's narrower bead
-    (``plan.bead_mm``).
+    """The mask tool's slicer settings: the part's, with the mask's bead (``plan.bead_mm``).
 
     A strip is a few beads across (1 x 0.8 mm on the preset), so the rounded ends of its beads
     weigh: with the part's 0.45 mm bead the mask's deposit stood 14 % of the strip area out of
