@@ -25,6 +25,7 @@ __all__ = [
     "regions_document",
     "part_files",
     "assembly_file",
+    "object_labels",
     "write_files",
 ]
 
@@ -102,6 +103,13 @@ def _as_bytes(data: object) -> bytes:
     raise TypeError(f"exporter returned {type(data).__name__}, not bytes")
 
 
+def object_labels(parts: dict[str, Part]) -> dict[str, str]:
+    """The 3MF object label of each part by key: its name, or its key if two parts share one."""
+    names = [part.name for part in parts.values()]
+    unique = len(set(names)) == len(names)
+    return {key: (part.name if unique else key) for key, part in parts.items()}
+
+
 def assembly_file(
     name: str, parts: dict[str, Part], modules: list[tuple[str, str, np.ndarray]]
 ) -> dict[str, bytes]:
@@ -109,9 +117,7 @@ def assembly_file(
 
     Objects are named after their parts (``linear-actuator``), items ``<k>-<letter>-<part>``.
     """
-    names = [part.name for part in parts.values()]
-    unique = len(set(names)) == len(names)
-    label = {key: (part.name if unique else key) for key, part in parts.items()}
+    label = object_labels(parts)
     meshes = {label[key]: part.mesh for key, part in parts.items()}
     items = [
         (f"{k}-{letter}-{label[key]}", label[key], matrix)

@@ -34,6 +34,7 @@ __all__ = [
     "MaskedSliceJob",
     "slice_masked_input",
     "masked_preview_png",
+    "material_objects",
     "masked_assembly_3mf",
     "masked_assembly_stage",
     "MASK_RECIPE",
@@ -95,6 +96,22 @@ def masked_preview_png(result: MaskedSliceResult, title: str) -> bytes:
     return preview_png([lp for lp, _ in flat], title, tools=[tools for _, tools in flat])
 
 
+def material_objects(
+    label: str, body: trimesh.Trimesh, strips: trimesh.Trimesh, material: str, mask: str
+) -> tuple[tuple[str, str], dict[str, trimesh.Trimesh], dict[str, tuple[str, str]]]:
+    """A masked part's two 3MF objects: (their names, name -> solid, name -> (material, colour)).
+
+    ``<label> (<material>, T0)`` is the part without its strips, in the part's outer-wall
+    colour; ``<label> mask (<mask>, T1)`` is the strips, in the mask's colour.
+    """
+    from ipmcfab.slicer.preview import MASK_COLOUR, ROLE_COLOURS
+
+    own, printed = f"{label} ({material}, T0)", f"{label} mask ({mask}, T1)"
+    objects = {own: body, printed: strips}
+    materials = {own: (material, ROLE_COLOURS["external_perimeter"]), printed: (mask, MASK_COLOUR)}
+    return (own, printed), objects, materials
+
+
 def masked_assembly_3mf(
     assembly: Assembly,
     solids: Mapping[str, tuple[trimesh.Trimesh, trimesh.Trimesh]],
@@ -109,28 +126,23 @@ def masked_assembly_3mf(
     item of two components at the module's placement. Objects and items are named as in the
     single-material assembly (:func:`~ipmcfab.geometry.export.assembly_file`).
     """
+    from ipmcfab.geometry.export import object_labels
     from ipmcfab.geometry.threemf import threemf_bytes
-    from ipmcfab.slicer.preview import MASK_COLOUR, ROLE_COLOURS
 
-    names = [part.name for part in assembly.parts.values()]
-    unique = len(set(names)) == len(names)
+    label = object_labels(assembly.parts)
     objects: dict[str, trimesh.Trimesh] = {}
     materials: dict[str, tuple[str, str]] = {}
     pair: dict[str, tuple[str, str]] = {}
     for key, part in assembly.parts.items():
-        label = part.name if unique else key
         body, strips = solids[part.name]
-        own, printed = f"{label} ({material}, T0)", f"{label} mask ({mask}, T1)"
-        objects |= {own: body, printed: strips}
-        materials |= {
-            own: (material, ROLE_COLOURS["external_perimeter"]),
-            printed: (mask, MASK_COLOUR),
-        }
-        pair[key] = (own, printed)
+        pair[key], part_objects, part_materials = material_objects(
+            label[key], body, strips, material, mask
+        )
+        objects |= part_objects
+        materials |= part_materials
     items = [
-        (f"{k}-{letter}-{part_label}", pair[key], matrix)
+        (f"{k}-{letter}-{label[key]}", pair[key], matrix)
         for k, (letter, key, matrix) in enumerate(assembly.modules)
-        for part_label in [assembly.parts[key].name if unique else key]
     ]
     return threemf_bytes(objects, items, materials)
 

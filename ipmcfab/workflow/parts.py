@@ -129,8 +129,7 @@ def masked_slice_stage(
     from ipmcfab.process.masking import plan_mask
     from ipmcfab.slicer.masked import slice_masked
     from ipmcfab.slicer.masksolid import material_solids
-    from ipmcfab.slicer.preview import MASK_COLOUR, ROLE_COLOURS
-    from ipmcfab.workflow.masked_slice import masked_preview_png
+    from ipmcfab.workflow.masked_slice import masked_preview_png, material_objects
 
     folder = part_folder(part)
     nozzle = stock.printer.nozzle_diameter_mm
@@ -152,21 +151,13 @@ def masked_slice_stage(
         out, f"{folder}/{part.name}.gcode-info.json", json_text(info_doc)
     )
     body, mask = material_solids(result)
-    names = (
-        f"{part.name} ({stock.material.name}, T0)",
-        f"{part.name} mask ({stock.mask.name}, T1)",
+    names, objects, materials = material_objects(
+        part.name, body, mask, stock.material.name, stock.mask.name
     )
     files["materials_3mf"] = write_file(
         out,
         f"{folder}/{part.name}.materials.3mf",
-        threemf_bytes(
-            {names[0]: body, names[1]: mask},
-            [(n, n, np.eye(4)) for n in names],
-            {
-                names[0]: (stock.material.name, ROLE_COLOURS["external_perimeter"]),
-                names[1]: (stock.mask.name, MASK_COLOUR),
-            },
-        ),
+        threemf_bytes(objects, [(n, n, np.eye(4)) for n in names], materials),
     )
     return files, info, plan
 
