@@ -9,7 +9,6 @@ files: every stage is deterministic (the optimiser is seeded) and no file carrie
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
 from pathlib import Path
 
 from ipmcfab import __version__
@@ -19,13 +18,14 @@ from ipmcfab.io import atomic_directory, check_output_folder
 from ipmcfab.progress import ProgressCallback, report
 from ipmcfab.resources import find_preset
 from ipmcfab.slicer import SliceSettings
-from ipmcfab.slicer.mask import DEFAULT_MASK_MODE, MaskMode, resolve_mask_mode
-from ipmcfab.specs.chemistry import ChemistryRecipe, load_chemistry_recipe
-from ipmcfab.specs.mask import MaskMaterial, load_mask_material
-from ipmcfab.specs.materials import Material, load_material
-from ipmcfab.specs.printer import Printer, load_printer
+from ipmcfab.slicer.mask import DEFAULT_MASK_MODE, resolve_mask_mode
+from ipmcfab.specs.chemistry import load_chemistry_recipe
+from ipmcfab.specs.mask import load_mask_material
+from ipmcfab.specs.materials import load_material
+from ipmcfab.specs.printer import load_printer
 from ipmcfab.workflow.document import to_html, to_markdown
 from ipmcfab.workflow.parts import (
+    Stock,
     distinct_parts,
     geometry_stage,
     json_text,
@@ -61,18 +61,6 @@ DEFAULT_INPUT = "crawler-lbbl"
 MATERIAL, PRINTER, RECIPE = "xr-resin", "ipmc-printer", "carrico2019"
 #: ``build.json``'s ``generator``: marks a folder this command may replace.
 MARKER = "ipmcfab build"
-
-
-@dataclass(frozen=True)
-class _Stock:
-    """What every part is made of and on: material, printer, chemistry, slicer settings."""
-
-    material: Material
-    printer: Printer
-    recipe: ChemistryRecipe
-    settings: SliceSettings
-    mask: MaskMaterial | None = None
-    mask_mode: MaskMode = DEFAULT_MASK_MODE
 
 
 def _written_by_build(out: Path) -> bool:
@@ -146,7 +134,7 @@ def _part_build(
     part: Part,
     roles: tuple[str, ...],
     files: dict[str, str],
-    stock: _Stock,
+    stock: Stock,
     tmp: Path,
     progress: ProgressCallback | None,
 ) -> PartBuild:
@@ -195,7 +183,7 @@ def _robot_build(
     spec_path: Path,
     parts: list[PartBuild],
     assembly_files: dict[str, str],
-    stock: _Stock,
+    stock: Stock,
     tmp: Path,
     seed: int,
     evaluations: int,
@@ -267,7 +255,7 @@ def build(
     _check_destination(out)
     record = _calibration_record(calibration)
     loaded = load_input(text if spec_path is None else spec_path)
-    stock = _Stock(
+    stock = Stock(
         load_material(MATERIAL),
         load_printer(PRINTER),
         load_chemistry_recipe(RECIPE),

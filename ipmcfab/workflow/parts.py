@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 from collections import Counter
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -19,8 +20,9 @@ from ipmcfab.io import atomic_write_bytes, atomic_write_text
 from ipmcfab.process.protocol import Protocol, plan_protocol
 from ipmcfab.progress import ProgressCallback
 from ipmcfab.slicer import GcodeInfo, SliceSettings, analyze_gcode, preview_png, slice_part
-from ipmcfab.slicer.mask import MaskPlan
+from ipmcfab.slicer.mask import DEFAULT_MASK_MODE, MaskMode, MaskPlan
 from ipmcfab.specs.chemistry import ChemistryRecipe
+from ipmcfab.specs.mask import MaskMaterial
 from ipmcfab.specs.materials import Material
 from ipmcfab.specs.printer import Printer
 
@@ -30,9 +32,22 @@ __all__ = [
     "json_text",
     "distinct_parts",
     "geometry_stage",
+    "Stock",
     "slice_stage",
     "protocol_stage",
 ]
+
+
+@dataclass(frozen=True)
+class Stock:
+    """What every part is made of and on: material, printer, chemistry, slicer settings."""
+
+    material: Material
+    printer: Printer
+    recipe: ChemistryRecipe
+    settings: SliceSettings
+    mask: MaskMaterial | None = None
+    mask_mode: MaskMode = DEFAULT_MASK_MODE
 
 
 def part_folder(part: Part) -> str:
@@ -98,27 +113,32 @@ def slice_stage(
     The summary is read back from the G-code text by the slicer's own analyser, exactly what
     ``ipmcfab gcode-info --json`` prints for the file.
     """
-    folder = part_folder(part)
     result = slice_part(part, material, printer, settings, progress)
     info = analyze_gcode(result.gcode)
     title = (
         f"{part.name}: {material.name} on {printer.name}, {settings.layer_height_mm:g} mm layers"
     )
+    return _write_gcode(out, part, result.gcode, preview_png(result.layers, title), info), info
+
+
+def _write_gcode(
+    out: Path, part: Part, gcode: str, preview: bytes, info: GcodeInfo
+) -> dict[str, str]:
+    """Write a part's G-code, its preview PNG and its ``gcode-info`` JSON; return their paths."""
+    folder = part_folder(part)
     files = {
-        "gcode": write_file(out, f"{folder}/{part.name}.gcode", result.gcode),
-        "preview": write_file(
-            out, f"{folder}/{part.name}.preview.png", preview_png(result.layers, title)
-        ),
+        "gcode": write_file(out, f"{folder}/{part.name}.gcode", gcode),
+        "preview": write_file(out, f"{folder}/{part.name}.preview.png", preview),
     }
     info_doc = {"file": f"{part.name}.gcode", **info.as_dict()}
     files["gcode_info"] = write_file(
         out, f"{folder}/{part.name}.gcode-info.json", json_text(info_doc)
     )
-    return files, info
+    return files
 
 
 def masked_slice_stage(
-    part: Part, stock: Any, out: Path, progress: ProgressCallback | None = None
+    part: Part, stock: Stock, out: Path, progress: ProgressCallback | None = None
 ) -> tuple[dict[str, str], GcodeInfo, MaskPlan]:
     """:func:`slice_stage` for two tools: the gaps printed in ``stock.mask`` (T1).
 
@@ -131,6 +151,8 @@ def masked_slice_stage(
     from ipmcfab.slicer.masksolid import material_solids
     from ipmcfab.workflow.masked_slice import masked_preview_png, material_objects
 
+    if stock.mask is None:
+        raise ValueError("masked_slice_stage needs a stock with a mask material")
     folder = part_folder(part)
     nozzle = stock.printer.nozzle_diameter_mm
     plan = plan_mask(part, stock.mask, stock.recipe, stock.mask_mode, nozzle_diameter_mm=nozzle)
@@ -140,16 +162,7 @@ def masked_slice_stage(
         f"{part.name}: {stock.material.name} (T0) and mask {stock.mask.name} (T1) on "
         f"{stock.printer.name}, {stock.settings.layer_height_mm:g} mm layers"
     )
-    files = {
-        "gcode": write_file(out, f"{folder}/{part.name}.gcode", result.gcode),
-        "preview": write_file(
-            out, f"{folder}/{part.name}.preview.png", masked_preview_png(result, title)
-        ),
-    }
-    info_doc = {"file": f"{part.name}.gcode", **info.as_dict()}
-    files["gcode_info"] = write_file(
-        out, f"{folder}/{part.name}.gcode-info.json", json_text(info_doc)
-    )
+    files = _write_gcode(out, part, result.gcode, masked_preview_png(result, title), info)
     body, mask = material_solids(result)
     names, objects, materials = material_objects(
         part.name, body, mask, stock.material.name, stock.mask.name
