@@ -5,10 +5,16 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
 import trimesh
 from typer.testing import CliRunner
 
 from ipmcfab.cli import app
+from ipmcfab.geometry import load_input
+from ipmcfab.process.masking import plan_mask
+from ipmcfab.specs.chemistry import load_chemistry_recipe
+from ipmcfab.specs.mask import load_mask_material
+from ipmcfab.specs.printer import load_printer
 
 runner = CliRunner()
 SMALL = ["--set", "height_mm=1", "--set", "pocket_height_mm=0.5", "--quiet"]
@@ -92,7 +98,14 @@ def test_protocol_with_a_mask_cuts_no_printed_gap(tmp_path: Path) -> None:
         for part in json.loads(skin.output)["parts"]
         for c in part["segmentation"]["cuts"]
     }
-    assert len(widths) == 1 and widths.pop() > 2.0
+    part = load_input("linear-actuator", tuple(SMALL[1:4:2]))
+    recipe = load_chemistry_recipe("carrico2019")
+    nozzle = load_printer("ipmc-printer").nozzle_diameter_mm
+    plan = plan_mask(
+        part, load_mask_material("fep-mask"), recipe, "skin", nozzle_diameter_mm=nozzle
+    )
+    expected = plan.gaps[0].gap_width_mm + 2 * plan.front_mm  # the part's designed gap
+    assert len(widths) == 1 and widths.pop() == pytest.approx(expected, abs=0.005)
     plain = runner.invoke(app, [*args[:6], "--json"])
     assert not any(
         c.get("printed")

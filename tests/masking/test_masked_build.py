@@ -38,17 +38,26 @@ def masked_dir(masked_build) -> Path:
 
 
 def test_print_time_includes_the_reheat_waits(masked_build) -> None:
+    from ipmcfab.specs.mask import load_mask_material
+    from ipmcfab.specs.materials import load_material
     from ipmcfab.workflow.timeline import PRINT_SETUP_MIN
 
     result, out = masked_build
     info = result.parts[0].gcode_info
     row = next(r for r in result.timeline.rows if r.stage == "print")
-    # Oracle: each change's tool climbs from standby (T1 280 -> 320, T0 240 -> 300 C) at
-    # 2 C/s from its preheat line; it waits for what the moves in between (length / feed,
-    # read here from the file) did not cover.
+    # Oracle: each change's tool climbs from standby to print temperature (T0 from the mask's
+    # host standby, T1 from its own; the material files) at the mask's heat rate from its
+    # preheat line; it waits for what the moves in between (length / feed, read here from the
+    # file) did not cover.
     text = (out / "parts" / "small-actuator" / "small-actuator.gcode").read_text()
-    rise = {"0": 60.0, "1": 40.0}
+    precursor, mask = load_material("xr-resin"), load_mask_material("fep-mask")
+    rise = {
+        "0": precursor.printing.nozzle_temp_c - mask.masking.host_standby_temp_c,
+        "1": mask.printing.nozzle_temp_c - mask.masking.standby_temp_c,
+    }
+    rate = mask.masking.heat_rate_c_per_s
     clock, pos, feed, started, reheat_s = 0.0, [0.0, 0.0, 0.0], 0.0, {}, 0.0
+    without_preheat_s = 0.0  # the waits had no tool been preheated
     for line in text.splitlines():
         code = line.split(";")[0].split()
         if not code:
@@ -64,10 +73,11 @@ def test_print_time_includes_the_reheat_waits(masked_build) -> None:
             started[code[1][1]] = clock
         elif code[0] == "M109" and code[1][1] in started:
             tool = code[1][1]
-            reheat_s += max(0.0, rise[tool] / 2.0 - (clock - started.pop(tool)))
+            reheat_s += max(0.0, rise[tool] / rate - (clock - started.pop(tool)))
+            without_preheat_s += rise[tool] / rate
     assert len(started) == 0 and info.tool_changes == 10
     assert sum(t.reheat_wait_s for t in info.tools) == pytest.approx(reheat_s, abs=0.5)
-    assert reheat_s < (5 * 40 + 5 * 60) / 2.0  # the preheat saves waiting
+    assert reheat_s < without_preheat_s  # the preheat saves waiting
     expected = info.estimated_time_s / 60 + reheat_s / 60 + PRINT_SETUP_MIN
     assert row.duration_min == pytest.approx(expected)
 

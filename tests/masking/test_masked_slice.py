@@ -163,8 +163,8 @@ def test_gcode_heats_each_tool_before_it_extrudes(masked):
     for line in lines:
         if line.startswith("M109 T"):
             hot[int(line[6])] = True
-        elif line.startswith("M104 T") and " S" in line:
-            hot[int(line[6])] = False if line.split()[2] != "S0" else hot[int(line[6])]
+        elif line.startswith("M104 T"):  # a new target: not at print temperature until M109
+            hot[int(line[6])] = False
         elif line.split(" ;")[0] in ("T0", "T1"):
             tool = int(line[1])
         elif line.startswith("G1") and " E" in line and " X" in line:
