@@ -12,21 +12,21 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ipmcfab.errors import PrintabilityError
 from ipmcfab.process.masking import plan_mask
 from ipmcfab.progress import ProgressCallback
-from ipmcfab.slicer.jobs import route_overrides
-from ipmcfab.slicer.mask import DEFAULT_MASK_MODE, MaskMode
+from ipmcfab.slicer.jobs import load_parts, slice_each, slice_stock
+from ipmcfab.slicer.mask import resolve_mask_mode
 from ipmcfab.slicer.masked import MaskedSliceResult, slice_masked
 from ipmcfab.slicer.preview import preview_png
-from ipmcfab.slicer.settings import SliceSettings, settings_from_overrides
+from ipmcfab.slicer.settings import SliceSettings
 from ipmcfab.specs.mask import MaskMaterial, load_mask_material
-from ipmcfab.specs.materials import Material, load_material
-from ipmcfab.specs.printer import Printer, load_printer
+from ipmcfab.specs.materials import Material
+from ipmcfab.specs.printer import Printer
 
 if TYPE_CHECKING:
     import trimesh
 
+    from ipmcfab.geometry import Part
     from ipmcfab.geometry.assembly import Assembly
     from ipmcfab.workflow.results import PartBuild
 
@@ -34,6 +34,7 @@ __all__ = [
     "MaskedSliceJob",
     "slice_masked_input",
     "masked_preview_png",
+    "material_objects",
     "masked_assembly_3mf",
     "masked_assembly_stage",
     "MASK_RECIPE",
@@ -65,37 +66,50 @@ def slice_masked_input(
     overrides: tuple[str, ...] = (),
     progress: ProgressCallback | None = None,
     strict: bool = False,
-    mask_mode: MaskMode = DEFAULT_MASK_MODE,
+    mask_mode: str | None = None,
     recipe: str = MASK_RECIPE,
 ) -> MaskedSliceJob:
-    """Load ``source`` and slice each distinct part with ``mask_material`` on its gaps."""
-    from ipmcfab.geometry import Assembly, load_input
+    """Load ``source`` and slice each distinct part with ``mask_material`` on its gaps.
+
+    mask_mode : one of ``MASK_MODES`` (None: ``DEFAULT_MASK_MODE``).
+    """
     from ipmcfab.specs.chemistry import load_chemistry_recipe
 
-    routed = route_overrides(tuple(overrides))
+    mode = resolve_mask_mode(mask_mode, mask_material)
     mask = load_mask_material(mask_material)
-    mat = load_material(material, routed.material)
-    prn = load_printer(printer, routed.printer)
+    routed, mat, prn, settings = slice_stock(material, printer, layer_height_mm, overrides)
     chemistry = load_chemistry_recipe(recipe)
-    settings = settings_from_overrides(routed.settings, layer_height_mm=layer_height_mm)
-    loaded = load_input(source, routed.spec)
-    is_robot = isinstance(loaded, Assembly)
-    parts = list(loaded.parts.values()) if isinstance(loaded, Assembly) else [loaded]
-    bead = mask.masking.bead_width_ratio * prn.nozzle_diameter_mm
-    results = []
-    for part in parts:
-        plan = plan_mask(part, mask, chemistry, mask_mode, bead)
-        try:
-            results.append(slice_masked(part, mat, plan, prn, settings, progress, strict=strict))
-        except PrintabilityError as exc:
-            raise PrintabilityError(f"{part.name} on {prn.name}: {exc}", field=exc.field) from exc
-    return MaskedSliceJob(str(source), is_robot, tuple(results), mat, mask, prn, settings)
+    # A plain mesh has no electrode regions: the importer's Part is what the mask plan reads.
+    is_robot, parts = load_parts(source, routed.spec)
+
+    def slice_one(part: Part) -> MaskedSliceResult:
+        plan = plan_mask(part, mask, chemistry, mode, nozzle_diameter_mm=prn.nozzle_diameter_mm)
+        return slice_masked(part, mat, plan, prn, settings, progress, strict=strict)
+
+    results = slice_each(parts, prn, slice_one)
+    return MaskedSliceJob(str(source), is_robot, results, mat, mask, prn, settings)
 
 
 def masked_preview_png(result: MaskedSliceResult, title: str) -> bytes:
     """The toolpath preview of a masked print, the mask's beads in their own colour."""
     flat = result.flat_layers()
     return preview_png([lp for lp, _ in flat], title, tools=[tools for _, tools in flat])
+
+
+def material_objects(
+    label: str, body: trimesh.Trimesh, strips: trimesh.Trimesh, material: str, mask: str
+) -> tuple[tuple[str, str], dict[str, trimesh.Trimesh], dict[str, tuple[str, str]]]:
+    """A masked part's two 3MF objects: (their names, name -> solid, name -> (material, colour)).
+
+    ``<label> (<material>, T0)`` is the part without its strips, in the part's outer-wall
+    colour; ``<label> mask (<mask>, T1)`` is the strips, in the mask's colour.
+    """
+    from ipmcfab.slicer.preview import MASK_COLOUR, ROLE_COLOURS
+
+    own, printed = f"{label} ({material}, T0)", f"{label} mask ({mask}, T1)"
+    objects = {own: body, printed: strips}
+    materials = {own: (material, ROLE_COLOURS["external_perimeter"]), printed: (mask, MASK_COLOUR)}
+    return (own, printed), objects, materials
 
 
 def masked_assembly_3mf(
@@ -112,28 +126,23 @@ def masked_assembly_3mf(
     item of two components at the module's placement. Objects and items are named as in the
     single-material assembly (:func:`~ipmcfab.geometry.export.assembly_file`).
     """
+    from ipmcfab.geometry.export import object_labels
     from ipmcfab.geometry.threemf import threemf_bytes
-    from ipmcfab.slicer.preview import MASK_COLOUR, ROLE_COLOURS
 
-    names = [part.name for part in assembly.parts.values()]
-    unique = len(set(names)) == len(names)
+    label = object_labels(assembly.parts)
     objects: dict[str, trimesh.Trimesh] = {}
     materials: dict[str, tuple[str, str]] = {}
     pair: dict[str, tuple[str, str]] = {}
     for key, part in assembly.parts.items():
-        label = part.name if unique else key
         body, strips = solids[part.name]
-        own, printed = f"{label} ({material}, T0)", f"{label} mask ({mask}, T1)"
-        objects |= {own: body, printed: strips}
-        materials |= {
-            own: (material, ROLE_COLOURS["external_perimeter"]),
-            printed: (mask, MASK_COLOUR),
-        }
-        pair[key] = (own, printed)
+        pair[key], part_objects, part_materials = material_objects(
+            label[key], body, strips, material, mask
+        )
+        objects |= part_objects
+        materials |= part_materials
     items = [
-        (f"{k}-{letter}-{part_label}", pair[key], matrix)
+        (f"{k}-{letter}-{label[key]}", pair[key], matrix)
         for k, (letter, key, matrix) in enumerate(assembly.modules)
-        for part_label in [assembly.parts[key].name if unique else key]
     ]
     return threemf_bytes(objects, items, materials)
 

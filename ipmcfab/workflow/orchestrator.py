@@ -9,23 +9,23 @@ files: every stage is deterministic (the optimiser is seeded) and no file carrie
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
 from pathlib import Path
 
 from ipmcfab import __version__
-from ipmcfab.errors import SliceError, SpecError
+from ipmcfab.errors import SpecError
 from ipmcfab.geometry import MESH_SUFFIXES, Assembly, Part, load_input
 from ipmcfab.io import atomic_directory, check_output_folder
 from ipmcfab.progress import ProgressCallback, report
 from ipmcfab.resources import find_preset
 from ipmcfab.slicer import SliceSettings
-from ipmcfab.slicer.mask import MASK_MODES
-from ipmcfab.specs.chemistry import ChemistryRecipe, load_chemistry_recipe
-from ipmcfab.specs.mask import MaskMaterial, load_mask_material
-from ipmcfab.specs.materials import Material, load_material
-from ipmcfab.specs.printer import Printer, load_printer
+from ipmcfab.slicer.mask import DEFAULT_MASK_MODE, resolve_mask_mode
+from ipmcfab.specs.chemistry import load_chemistry_recipe
+from ipmcfab.specs.mask import load_mask_material
+from ipmcfab.specs.materials import load_material
+from ipmcfab.specs.printer import load_printer
 from ipmcfab.workflow.document import to_html, to_markdown
 from ipmcfab.workflow.parts import (
+    Stock,
     distinct_parts,
     geometry_stage,
     json_text,
@@ -61,31 +61,6 @@ DEFAULT_INPUT = "crawler-lbbl"
 MATERIAL, PRINTER, RECIPE = "xr-resin", "ipmc-printer", "carrico2019"
 #: ``build.json``'s ``generator``: marks a folder this command may replace.
 MARKER = "ipmcfab build"
-
-
-@dataclass(frozen=True)
-class _Stock:
-    """What every part is made of and on: material, printer, chemistry, slicer settings."""
-
-    material: Material
-    printer: Printer
-    recipe: ChemistryRecipe
-    settings: SliceSettings
-    mask: MaskMaterial | None = None
-    mask_mode: str = "through-wall"
-
-
-def check_mask_mode(mode: str | None, mask_material: str | None) -> str:
-    """Return ``mode`` (default through-wall) if it is a mask mode, else raise SliceError."""
-    if mode is not None and mask_material is None:
-        raise SliceError(
-            "mask_mode is given without a mask material to print: name one (fep-mask)",
-            field="mask_mode",
-        )
-    mode = mode or "through-wall"
-    if mode not in MASK_MODES:
-        raise SliceError(f"mask_mode {mode!r}: choose 'through-wall' or 'skin'", field="mask_mode")
-    return mode
 
 
 def _written_by_build(out: Path) -> bool:
@@ -159,7 +134,7 @@ def _part_build(
     part: Part,
     roles: tuple[str, ...],
     files: dict[str, str],
-    stock: _Stock,
+    stock: Stock,
     tmp: Path,
     progress: ProgressCallback | None,
 ) -> PartBuild:
@@ -208,7 +183,7 @@ def _robot_build(
     spec_path: Path,
     parts: list[PartBuild],
     assembly_files: dict[str, str],
-    stock: _Stock,
+    stock: Stock,
     tmp: Path,
     seed: int,
     evaluations: int,
@@ -280,13 +255,13 @@ def build(
     _check_destination(out)
     record = _calibration_record(calibration)
     loaded = load_input(text if spec_path is None else spec_path)
-    stock = _Stock(
+    stock = Stock(
         load_material(MATERIAL),
         load_printer(PRINTER),
         load_chemistry_recipe(RECIPE),
         SliceSettings(),
         None if mask_material is None else load_mask_material(mask_material),
-        check_mask_mode(mask_mode, mask_material),
+        resolve_mask_mode(mask_mode, mask_material) or DEFAULT_MASK_MODE,
     )
     pieces = distinct_parts(loaded)
     labels = stage_names([p.name for p, _ in pieces], isinstance(loaded, Assembly))
