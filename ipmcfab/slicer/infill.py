@@ -52,13 +52,17 @@ def rectilinear_lines(
     edges = _rotated_edges(clip, angle_deg)
     ea, eb = edges[:, 0], edges[:, 1]
     lo, hi = np.minimum(ea[:, 1], eb[:, 1]), np.maximum(ea[:, 1], eb[:, 1])
-    hit = (ys[:, None] >= lo[None, :]) & (ys[:, None] < hi[None, :])
-    line_i, edge_i = np.nonzero(hit)
-    if len(line_i) == 0:
+    # ys ascends, so the lines an edge crosses (lo <= y < hi) are one run of indices
+    begin = np.searchsorted(ys, lo, side="left")
+    runs = np.maximum(np.searchsorted(ys, hi, side="left") - begin, 0)
+    total = int(runs.sum())
+    if total == 0:
         return []
+    edge_i = np.repeat(np.arange(len(lo)), runs)
+    line_i = np.arange(total) - np.repeat(np.cumsum(runs) - runs, runs) + begin[edge_i]
     t = (ys[line_i] - ea[edge_i, 1]) / (eb[edge_i, 1] - ea[edge_i, 1])
     x = ea[edge_i, 0] + t * (eb[edge_i, 0] - ea[edge_i, 0])
-    order = np.lexsort((x, line_i))
+    order = np.lexsort((edge_i, x, line_i))
     line_i, x = line_i[order], x[order]
     # crossings come in pairs per line (closed rings): 0-1, 2-3, ...
     rank = np.arange(len(x)) - np.searchsorted(line_i, line_i)
@@ -99,12 +103,14 @@ def infill_paths(
         jobs.append((dense, spacing_mm, "solid_infill"))
         jobs.append((sparse, spacing_mm / density, "infill"))
     paths = []
+    widths = np.array([width_mm])
+    widths.flags.writeable = False  # one array for every line: read-only, so none can change
     for region, spacing, role in jobs:
         if region.is_empty or region.area < 1e-6:
             continue
         clip = shapely.buffer(region, grow, join_style="mitre", mitre_limit=2.0)
         for seg in rectilinear_lines(region, clip, spacing, angle_deg):
-            paths.append(ExtrusionPath(seg, np.array([width_mm]), role))
+            paths.append(ExtrusionPath.from_valid(seg, widths, role, False))
     return paths
 
 

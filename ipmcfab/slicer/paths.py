@@ -40,6 +40,17 @@ class ExtrusionPath:
         if self.widths.shape != (len(self.points) - 1,):
             raise ValueError(f"widths must be ({len(self.points) - 1},), got {self.widths.shape}")
 
+    @classmethod
+    def from_valid(
+        cls, points: NDArray[np.float64], widths: NDArray[np.float64], role: Role, closed: bool
+    ) -> ExtrusionPath:
+        """A path from arrays already known to have the shapes above (a path derived from
+        another, or lines made (2, 2) by construction): the checks are skipped, since they
+        cost twice as long as the rest (a slice makes a hundred thousand paths and more)."""
+        path = object.__new__(cls)
+        path.__dict__.update(points=points, widths=widths, role=role, closed=closed)
+        return path
+
     @property
     def start(self) -> NDArray[np.float64]:
         """(2,) first point."""
@@ -57,7 +68,7 @@ class ExtrusionPath:
 
     def reversed(self) -> ExtrusionPath:
         """The same path run backwards."""
-        return ExtrusionPath(
+        return ExtrusionPath.from_valid(
             self.points[::-1].copy(), self.widths[::-1].copy(), self.role, self.closed
         )
 
@@ -88,7 +99,7 @@ class ExtrusionPath:
         seg = np.concatenate([[0.0], np.cumsum(lengths)])
         span = np.maximum(np.diff(seg[idx]), 1e-12)
         widths = np.diff(cum[idx]) / span
-        return ExtrusionPath(self.points[idx].copy(), widths, self.role, self.closed)
+        return ExtrusionPath.from_valid(self.points[idx].copy(), widths, self.role, self.closed)
 
     def starting_at(self, vertex: int) -> ExtrusionPath:
         """A closed loop rotated to start (its seam) at ``vertex``; an open path as it is."""
@@ -96,7 +107,7 @@ class ExtrusionPath:
             return self
         pts = np.concatenate([self.points[vertex:-1], self.points[: vertex + 1]])
         widths = np.concatenate([self.widths[vertex:], self.widths[:vertex]])
-        return ExtrusionPath(pts, widths, self.role, True)
+        return ExtrusionPath.from_valid(pts, widths, self.role, True)
 
 
 @dataclass(frozen=True)

@@ -27,7 +27,7 @@ from ipmcfab.slicer.paths import LayerPaths
 from ipmcfab.slicer.program import ProgramWriter, prime_line_mm
 from ipmcfab.slicer.regions import layer_regions
 from ipmcfab.slicer.settings import SliceSettings, check_compatible
-from ipmcfab.slicer.toolpaths import order_layer, plan_islands
+from ipmcfab.slicer.toolpaths import order_layer, plan_islands, planning_threads
 from ipmcfab.specs.materials import Material
 from ipmcfab.specs.printer import Printer
 
@@ -170,7 +170,8 @@ def slice_part(
     _check_fits(placed, name, printer, settings)
     check_budget(placed, settings, printer, name)
     layers = slice_layers(placed, settings.layer_height_mm, settings.first_layer_mm(), progress)
-    regions = layer_regions(layers, settings.solid_layers, settings.infill_density >= 1.0)
+    threads = planning_threads() if threads is None else threads
+    regions = layer_regions(layers, settings.solid_layers, settings.infill_density >= 1.0, threads)
     nozzle = printer.nozzle_diameter_mm
     width = settings.width_mm(nozzle)
     position = prime_line_mm(settings)[-1] if settings.prime_length_mm > 0 else np.zeros(2)

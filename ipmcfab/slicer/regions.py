@@ -15,6 +15,7 @@ from numpy.typing import NDArray
 from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 
+from ipmcfab.slicer.geos import GeosThreads
 from ipmcfab.slicer.layers import Layers
 
 __all__ = ["LayerRegions", "layer_regions"]
@@ -48,19 +49,24 @@ def _islands(geometry: BaseGeometry) -> tuple[Polygon, ...]:
     return tuple(sorted(parts, key=lambda p: -p.area))
 
 
-def _differences(a: NDArray[np.object_], b: NDArray[np.object_]) -> NDArray[np.object_]:
+def _differences(
+    a: NDArray[np.object_], b: NDArray[np.object_], geos: GeosThreads
+) -> NDArray[np.object_]:
     """``a - b`` element by element; empty where the two are the same geometry exactly."""
     out = shapely.empty(len(a), geom_type=shapely.GeometryType.POLYGON)
     differ = ~shapely.equals_exact(a, b, tolerance=0.0)
     if differ.any():
-        out[differ] = shapely.difference(a[differ], b[differ])
+        out[differ] = geos(shapely.difference, a[differ], b[differ])
     return out
 
 
-def layer_regions(layers: Layers, solid_layers: int, dense: bool) -> list[LayerRegions]:
+def layer_regions(
+    layers: Layers, solid_layers: int, dense: bool, threads: int = 1
+) -> list[LayerRegions]:
     """Split every layer of ``layers`` into islands and top/bottom/solid areas.
 
     dense : True when infill is 100 % (then ``solid`` is the whole section).
+    threads : threads for the tops' and bottoms' GEOS work; the regions do not depend on it.
     """
     n = len(layers)
     sections = list(layers.sections)
@@ -68,8 +74,9 @@ def layer_regions(layers: Layers, solid_layers: int, dense: bool) -> list[LayerR
     # What a layer has that the next one lacks is its top; what it has that the previous one
     # lacks, its bottom. Most neighbours of a prismatic part are identical, vertex for vertex.
     stack = np.array(sections, dtype=object)
-    tops = [*_differences(stack[:-1], stack[1:]), *stack[-1:]]
-    bottoms = [*stack[:1], *_differences(stack[1:], stack[:-1])]
+    with GeosThreads(threads) as geos:
+        tops = [*_differences(stack[:-1], stack[1:], geos), *stack[-1:]]
+        bottoms = [*stack[:1], *_differences(stack[1:], stack[:-1], geos)]
     result = []
     for i, section in enumerate(sections):
         top, bottom = tops[i], bottoms[i]

@@ -47,7 +47,8 @@ class TravelPlanner:
         #: how far (mm) each island is grown into the area a travel may cross
         self._margin = 1e-3 + clearance_mm * 0.05
         self._allowed: dict[int, Polygon] = {}
-        self._holes: dict[int, list[_Hole]] = {}
+        self._holes: dict[tuple[int, int], _Hole] = {}
+        self._hole_boxes: dict[int, NDArray[np.float64]] = {}
         self._prepared: dict[int, Polygon] = {}
         self._bounds: NDArray[np.float64] | None = None
         self._clear: NDArray[np.bool_] | None = None
@@ -60,20 +61,29 @@ class TravelPlanner:
             self._allowed[island] = area
         return self._allowed[island]
 
-    def _hole_rings(self, island: int) -> list[_Hole]:
-        """The island's holes grown by the clearance (built on first use)."""
-        if island not in self._holes:
-            holes = []
-            for interior in self._islands[island].interiors:
-                ring = shapely.buffer(Polygon(interior), self._clearance).exterior
-                area = Polygon(ring)
-                shapely.prepare(area)
-                coords = np.asarray(ring.coords)
-                seg = np.hypot(*np.diff(coords, axis=0).T)
-                along = np.concatenate([[0.0], np.cumsum(seg)])
-                holes.append(_Hole(ring, area, coords, along, ring.length))
-            self._holes[island] = holes
-        return self._holes[island]
+    def _hole_bounds(self, island: int) -> NDArray[np.float64]:
+        """(k, 4) bounds of the island's holes grown by the clearance: a line outside a hole's
+        box cannot meet the grown hole (built on first use)."""
+        if island not in self._hole_boxes:
+            rings = np.array(self._islands[island].interiors, dtype=object)
+            box = shapely.bounds(rings).reshape(-1, 4)
+            c = self._clearance + 1e-9  # beyond any rounding of the grown ring
+            self._hole_boxes[island] = box + np.array([-c, -c, c, c])
+        return self._hole_boxes[island]
+
+    def _hole(self, island: int, k: int) -> _Hole:
+        """Hole ``k`` of the island grown by the clearance (built on first use)."""
+        key = (island, k)
+        if key not in self._holes:
+            interior = self._islands[island].interiors[k]
+            ring = shapely.buffer(Polygon(interior), self._clearance).exterior
+            area = Polygon(ring)
+            shapely.prepare(area)
+            coords = np.asarray(ring.coords)
+            seg = np.hypot(*np.diff(coords, axis=0).T)
+            along = np.concatenate([[0.0], np.cumsum(seg)])
+            self._holes[key] = _Hole(ring, area, coords, along, ring.length)
+        return self._holes[key]
 
     def _island_prepared(self, island: int) -> Polygon:
         """A prepared copy of the island (the caller's geometry is left as it is)."""
@@ -184,7 +194,16 @@ class TravelPlanner:
     def _around_holes(self, line: LineString, island: int) -> NDArray[np.float64] | None:
         ends = shapely.get_coordinates(line)
         crossed = []
-        for hole in self._hole_rings(island):
+        lo, hi = ends.min(axis=0), ends.max(axis=0)
+        box = self._hole_bounds(island)
+        near = (
+            (box[:, 0] <= hi[0])
+            & (box[:, 2] >= lo[0])
+            & (box[:, 1] <= hi[1])
+            & (box[:, 3] >= lo[1])
+        )
+        for k in np.flatnonzero(near).tolist():
+            hole = self._hole(island, k)
             if hole.area.intersects(line):
                 cuts = shapely.get_coordinates(line.intersection(hole.ring))
                 along = shapely.line_locate_point(line, shapely.points(cuts))

@@ -58,3 +58,37 @@ def test_sparse_infill_outside_solid_areas() -> None:
 
 def test_direction_alternates_by_layer() -> None:
     assert [layer_angle_deg(45.0, i) for i in range(4)] == [45.0, 135.0, 45.0, 135.0]
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_lines_are_the_clip_cut_along_each_scanline(seed: int) -> None:
+    """Oracle: shapely's own cut of each full scanline by the clip, on random polygons with
+    holes and concave notches, at a random angle."""
+    rng = np.random.default_rng(seed)
+    k = int(rng.integers(5, 40))
+    turn = np.sort(rng.uniform(0, 2 * np.pi, k))
+    outer = np.column_stack([np.cos(turn), np.sin(turn)]) * rng.uniform(2, 9, (k, 1))
+    area = shapely.make_valid(shapely.Polygon(outer)).buffer(0)
+    for _ in range(int(rng.integers(0, 3))):
+        area = area.difference(shapely.Point(rng.uniform(-3, 3, 2)).buffer(rng.uniform(0.3, 1.5)))
+    area = max(shapely.get_parts(area), key=lambda p: p.area)
+    clip = area.buffer(0.05, join_style="mitre", mitre_limit=2.0)
+    angle, spacing = float(rng.uniform(0, 180)), 0.4285
+    got = rectilinear_lines(area, clip, spacing, angle)
+    a = np.radians(angle)
+    along, normal = np.array([np.cos(a), np.sin(a)]), np.array([-np.sin(a), np.cos(a)])
+    ys = shapely.get_coordinates(area) @ normal
+    count = max(1, round(float(np.ptp(ys)) / spacing))
+    first = ys.min() + (np.ptp(ys) - count * spacing) / 2 + spacing / 2
+    expected = []
+    for offset in first + spacing * np.arange(count):
+        centre = offset * normal
+        line = shapely.LineString([centre - 50 * along, centre + 50 * along])
+        for piece in shapely.get_parts(shapely.intersection(line, clip)):
+            if isinstance(piece, shapely.LineString) and piece.length > 1e-3:
+                expected.append(np.asarray(piece.coords)[[0, -1]])
+    assert len(got) == len(expected)
+    key = lambda s: (round(float(s[0] @ normal), 6), round(float(min(s @ along)), 6))  # noqa: E731
+    for g, e in zip(sorted(got, key=key), sorted(expected, key=key), strict=True):
+        g, e = g[np.argsort(g @ along)], e[np.argsort(e @ along)]
+        assert np.allclose(g, e, atol=1e-7)
