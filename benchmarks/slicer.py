@@ -22,7 +22,9 @@ wall and CPU time, and the in-process ``slice_part``'s wall time. Last, the star
 by step (the interpreter, each library the command needs, then a typer command with slice's
 options that does nothing), timed in the same rounds as both commands on the spike.
 
-Run: ``.venv/bin/python benchmarks/slicer.py [--runs 5] [--json out.json]``.
+Run: ``.venv/bin/python benchmarks/slicer.py [--runs 5] [--json out.json] [--parts NAME ...]
+[--mesh FILE ...]``; ``--mesh`` adds mesh files of your own (mm) to the parts, e.g. trimesh's
+public ``models/featuretype.STL`` scaled from inches (x 25.4).
 CuraEngine needs Cura's ``fdmprinter.def.json``: set ``CURA_DEFINITIONS`` to its folder, or
 extract Debian's ``cura`` package to /tmp/cura-pkg (``apt-get download cura && dpkg-deb -x
 cura_*.deb /tmp/cura-pkg``).
@@ -326,7 +328,16 @@ def main() -> int:
     parser.add_argument("--runs", type=int, default=5)
     parser.add_argument("--json", type=Path, default=None)
     parser.add_argument("--parts", nargs="*", default=None)
+    parser.add_argument(
+        "--mesh", nargs="*", type=Path, default=[],
+        help="also slice these mesh files (mm), e.g. a public model; named by file stem",
+    )  # fmt: skip
     args = parser.parse_args()
+    meshes = dict(parts())
+    for path in args.mesh:
+        if not path.is_file():
+            parser.error(f"--mesh {path}: no such file")
+        meshes[path.stem] = trimesh.load_mesh(path)
     tools: dict[str, Callable[[trimesh.Trimesh, Path], str]] = {"ipmcfab": run_ipmcfab}
     if Path(sys.executable).with_name("ipmcfab").exists():
         tools["ipmcfab CLI"] = run_ipmcfab_cli
@@ -349,8 +360,8 @@ def main() -> int:
     )
     print(header)
     print("-" * len(header))
-    for part, mesh in parts().items():
-        if args.parts and part not in args.parts:
+    for part, mesh in meshes.items():
+        if args.parts and part not in args.parts and part not in {p.stem for p in args.mesh}:
             continue
         with tempfile.TemporaryDirectory() as tmp:
             jobs = {tool: functools.partial(run, mesh, Path(tmp)) for tool, run in tools.items()}

@@ -28,6 +28,7 @@ from ipmcfab.slicer.program import ProgramWriter, prime_line_mm
 from ipmcfab.slicer.regions import layer_regions
 from ipmcfab.slicer.settings import SliceSettings, check_compatible
 from ipmcfab.slicer.toolpaths import order_layer, plan_islands, planning_threads
+from ipmcfab.slicer.travel import GrownHoles
 from ipmcfab.specs.materials import Material
 from ipmcfab.specs.printer import Printer
 
@@ -198,10 +199,11 @@ def slice_part(
     # A layer whose islands have the very plans of an earlier layer's, entered from the same
     # point, is ordered the same: a prism's layers repeat every second layer (the infill turns).
     ordered: dict[tuple[object, ...], LayerPaths] = {}
+    holes = GrownHoles()
     for i, (reg, plan) in enumerate(zip(regions, plans, strict=True)):
         key = (*map(id, plan), np.asarray(position, dtype=float).tobytes())
         if key not in ordered:
-            lp = order_layer(reg, plan, settings, width, position)
+            lp = order_layer(reg, plan, settings, width, position, holes)
             paths = tuple(p.without_short_segments(MIN_SEGMENT_MM) for p in lp.paths)
             ordered[key] = LayerPaths(
                 lp.index, lp.top_z_mm, lp.height_mm, paths, lp.travels, lp.hops

@@ -26,7 +26,7 @@ from ipmcfab.slicer.paths import ExtrusionPath, LayerPaths
 from ipmcfab.slicer.perimeters import IslandPerimeters, island_loops, loop_regions
 from ipmcfab.slicer.regions import LayerRegions
 from ipmcfab.slicer.settings import SliceSettings
-from ipmcfab.slicer.travel import TravelPlanner
+from ipmcfab.slicer.travel import GrownHoles, TravelPlanner
 
 __all__ = [
     "IslandGroups",
@@ -305,15 +305,17 @@ def order_layer(
     settings: SliceSettings,
     width_mm: float,
     position: NDArray[np.float64],
+    holes: GrownHoles | None = None,
 ) -> LayerPaths:
     """All extrusions of one layer, ordered, with the travel to each.
 
     plans : :func:`plan_islands`'s plan for each island of ``regions``.
     position : (2,) where the nozzle starts (mm). Returns :class:`LayerPaths`.
+    holes : the travel planner's grown holes from the layers ordered before (default: none).
     """
     start = np.asarray(position, dtype=float)
     pos = start
-    planner = TravelPlanner(regions.islands, width_mm / 2, settings.avoid_crossing_holes)
+    planner = TravelPlanner(regions.islands, width_mm / 2, settings.avoid_crossing_holes, holes)
     paths: list[ExtrusionPath] = []
     for k in order_islands(regions.islands, pos):
         for group in plans[k].groups:

@@ -23,7 +23,7 @@ import shapely
 from numpy.typing import NDArray
 from shapely.geometry import LineString, Polygon
 
-__all__ = ["TravelPlanner", "Routes"]
+__all__ = ["TravelPlanner", "Routes", "GrownHoles"]
 
 
 class Routes(NamedTuple):
@@ -34,13 +34,47 @@ class Routes(NamedTuple):
     hops: tuple[bool, ...]
 
 
+class GrownHoles:
+    """Holes grown by a clearance for detours, kept for the layers of one slice.
+
+    Layers whose islands differ often share holes to the last bit (slicing rounds them), and
+    growing and preparing a hole costs more than recognising it by its WKB. Measured on
+    featuretype.STL: 76 of 859 holes needed growing; its islands rarely repeat in the layers
+    still to order (a repeated layer reuses its whole order), so islands are not kept.
+    """
+
+    def __init__(self) -> None:
+        self._grown: dict[tuple[float, bytes], _Hole] = {}
+
+    def get(self, interior: shapely.LinearRing, clearance_mm: float) -> _Hole:
+        """``interior`` (a hole's ring) grown by ``clearance_mm``, its ring prepared."""
+        key = (clearance_mm, shapely.to_wkb(interior))
+        if key not in self._grown:
+            ring = shapely.buffer(Polygon(interior), clearance_mm).exterior
+            area = Polygon(ring)
+            shapely.prepare(area)
+            coords = np.asarray(ring.coords)
+            seg = np.hypot(*np.diff(coords, axis=0).T)
+            along = np.concatenate([[0.0], np.cumsum(seg)])
+            self._grown[key] = _Hole(ring, area, coords, along, ring.length)
+        return self._grown[key]
+
+
 class TravelPlanner:
     """Plans travel within one layer whose islands are ``islands`` (mm).
 
     clearance_mm : how far from a hole's edge the detour runs.
+    holes : the holes grown for the layers planned before (default: none).
     """
 
-    def __init__(self, islands: tuple[Polygon, ...], clearance_mm: float, avoid: bool) -> None:
+    def __init__(
+        self,
+        islands: tuple[Polygon, ...],
+        clearance_mm: float,
+        avoid: bool,
+        holes: GrownHoles | None = None,
+    ) -> None:
+        self._grown = holes or GrownHoles()
         self._avoid = avoid
         self._clearance = clearance_mm
         self._islands = islands
@@ -75,14 +109,7 @@ class TravelPlanner:
         """Hole ``k`` of the island grown by the clearance (built on first use)."""
         key = (island, k)
         if key not in self._holes:
-            interior = self._islands[island].interiors[k]
-            ring = shapely.buffer(Polygon(interior), self._clearance).exterior
-            area = Polygon(ring)
-            shapely.prepare(area)
-            coords = np.asarray(ring.coords)
-            seg = np.hypot(*np.diff(coords, axis=0).T)
-            along = np.concatenate([[0.0], np.cumsum(seg)])
-            self._holes[key] = _Hole(ring, area, coords, along, ring.length)
+            self._holes[key] = self._grown.get(self._islands[island].interiors[k], self._clearance)
         return self._holes[key]
 
     def _island_prepared(self, island: int) -> Polygon:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import shapely
 
-from ipmcfab.slicer.travel import TravelPlanner
+from ipmcfab.slicer.travel import GrownHoles, TravelPlanner
 
 
 def test_travel_across_a_hole_goes_around_it() -> None:
@@ -124,6 +124,7 @@ def _layout(rng: np.random.Generator) -> tuple[shapely.Polygon, ...]:
 def test_planner_matches_the_reference_on_holes_edges_and_neighbours() -> None:
     rng = np.random.default_rng(15)
     kinds = {"straight": 0, "detour": 0, "hop": 0}
+    shared = GrownHoles()
     for trial in range(30):
         islands = _layout(rng)
         if trial % 5 == 0:  # the plate alone
@@ -136,8 +137,12 @@ def test_planner_matches_the_reference_on_holes_edges_and_neighbours() -> None:
         starts, ends = pts[:-1], pts[1:].copy()
         ends[::2] = starts[::2] + rng.normal(0, 2.0, (len(starts[::2]), 2))  # short moves
         got = TravelPlanner(islands, 0.225, avoid=True).routes(starts, ends)
+        # the holes grown for earlier layers (the same plate, every trial) serve this one
+        again = TravelPlanner(islands, 0.225, avoid=True, holes=shared).routes(starts, ends)
         want = _ReferencePlanner(islands, 0.225).routes(starts, ends)
-        for g, g_hop, (points, hop) in zip(*got, want, strict=True):
+        for g, g_hop, a, (points, hop) in zip(*got, again.points, want, strict=True):
             assert g_hop == hop and g.shape == points.shape and g.tobytes() == points.tobytes()
+            assert a.tobytes() == g.tobytes()
             kinds["hop" if hop else "detour" if len(points) > 2 else "straight"] += 1
     assert min(kinds.values()) > 20, kinds  # every kind of move occurs
+    assert len(shared._grown) == 2  # the plate's two holes, grown once for all the trials
