@@ -20,6 +20,7 @@ from typing import Literal
 import numpy as np
 import shapely
 from numpy.typing import NDArray
+from scipy.spatial import cKDTree
 from shapely.geometry import Polygon
 
 from ipmcfab.slicer.paths import ExtrusionPath
@@ -33,10 +34,19 @@ Seam = Literal["rear", "nearest"]
 DISTANCE_DECIMALS = 9
 
 #: Most entry candidates (path starts and open paths' ends) of a group whose distances from
-#: one another are computed at once, as a (c, c) matrix; a larger group gets one row of
-#: distances per chosen path instead. assumption: measured, the matrix costs less than the
-#: rows it saves up to about 300 candidates on this machine, and grows as c^2 beyond.
-MATRIX_MAX = 256
+#: one another are computed at once, as a (c, c) matrix; a larger group gets, for each
+#: candidate, the list of candidates near it (from a k-d tree), and a row of distances only
+#: when none of those is left. assumption: measured (``benchmarks/ordering.py --sweep``,
+#: synthetic infill), the two cost the same at about 200 candidates; at 100 the matrix takes
+#: half the time, at 400 (growing as c^2) nearly twice as long.
+MATRIX_MAX = 200
+
+#: The near lists' radius: the median, over about NEAR_SAMPLE candidates, of the distance to
+#: the NEAR_COUNT-th nearest other one. assumption: measured on trimesh's featuretype.STL
+#: infill, 3 to 8 run within the noise (a larger radius makes longer lists, a smaller one more
+#: rows); 4 was the fastest.
+NEAR_COUNT = 4
+NEAR_SAMPLE = 32
 
 
 def place_seam(loop: ExtrusionPath, position: NDArray[np.float64], seam: Seam) -> ExtrusionPath:
@@ -81,6 +91,86 @@ def _rounded_row(
     return np.round(d, DISTANCE_DECIMALS, out=d)
 
 
+def _entries(
+    paths: Sequence[ExtrusionPath],
+) -> tuple[NDArray[np.float64], list[int], list[int]]:
+    """The entry candidates of ``paths``: their points (c, 2), each path's end candidate, each
+    candidate's path.
+
+    Candidates, in this order: every path's start (candidate i for path i), then every open
+    path's end; a loop is entered at its seam, approximated for ordering by its centre. On a
+    tie the lowest candidate wins, so a start beats an end and an earlier path a later one.
+    ``end_of[i]`` is the candidate of path i's end, -1 for a loop.
+    """
+    n = len(paths)
+    points = np.concatenate([p.points for p in paths], dtype=float)
+    last = np.cumsum([len(p.points) for p in paths]) - 1
+    first = np.empty_like(last)
+    first[0] = 0
+    first[1:] = last[:-1] + 1
+    closed = [i for i, p in enumerate(paths) if p.closed]
+    if closed:
+        opened = np.ones(n, dtype=bool)
+        opened[closed] = False
+        open_paths = np.flatnonzero(opened)
+        entries = np.concatenate([points[first], points[last[open_paths]]])
+        for i in closed:
+            entries[i] = paths[i].points[:-1].mean(axis=0)
+        path_of = list(range(n)) + open_paths.tolist()
+        end_of = [-1] * n
+        for candidate, i in enumerate(path_of[n:], start=n):
+            end_of[i] = candidate
+    else:
+        entries = np.concatenate([points[first], points[last]])
+        path_of = list(range(n)) * 2
+        end_of = list(range(n, 2 * n))
+    return entries, end_of, path_of
+
+
+def _near_lists(entries: NDArray[np.float64]) -> tuple[list[int], list[int]] | None:
+    """For each candidate, the candidates near it, nearest first: ``near[off[i]:off[i + 1]]``.
+
+    Nearest means lowest rounded squared distance, then lowest index, as :func:`order_group`
+    compares them; each list holds every candidate whose squared distance is below a bound
+    common to the group, and no other, so the first live candidate of a list is the nearest
+    live candidate of the whole group, and a list with none left proves nothing (the caller
+    then computes the row). None when a coordinate is not finite, or the candidates are too
+    many or too far apart for the sort key below.
+    """
+    c = len(entries)
+    if not np.isfinite(entries).all():
+        return None
+    tree = cKDTree(entries, balanced_tree=False, compact_nodes=False)
+    sample = entries[:: max(1, c // NEAR_SAMPLE)]
+    radius = float(np.median(tree.query(sample, k=min(NEAR_COUNT + 1, c))[0][:, -1]))
+    if not radius > 0.0:
+        return None
+    pairs = tree.query_pairs(radius, output_type="ndarray")
+    first, second = pairs[:, 0], pairs[:, 1]
+    d = _rounded_row(entries[second, 0], entries[second, 1], entries[first, 0], entries[first, 1])
+    # The tree reports every pair within ``radius`` (its own arithmetic, exact to ~1e-15
+    # relative); a candidate it leaves out has a squared distance of at least about radius^2.
+    # Kept: those at least 1e-8 relative (plus 1e-8 mm^2, ten rounding units) below, so a
+    # left-out candidate's rounded distance is strictly larger than any kept one's.
+    kept = d < radius * radius * (1.0 - 1e-8) - 1e-8
+    first, second, d = first[kept], second[kept], d[kept]
+    # Sort by (owner, rounded distance, other) through one int64 key. A rounded distance is a
+    # whole number of rounding units, np.round's rint(d * 1e9) divided by 1e9: multiplied back
+    # and rounded it is that whole number again, and orders as the distance does, one to one,
+    # while below 2^50.
+    units = np.rint(d * 10.0**DISTANCE_DECIMALS).astype(np.int64)
+    span = int(units.max()) + 1 if len(units) else 1
+    if span > 2**50 or c * c * span >= 2**62:
+        return None
+    units *= c
+    key = np.concatenate([first * (span * c) + second, second * (span * c) + first])
+    key += np.concatenate([units, units])
+    key.sort()
+    near = (key % c).tolist()
+    off = np.searchsorted(key, np.arange(c + 1) * (span * c)).tolist()
+    return near, off
+
+
 def order_group(
     paths: Sequence[ExtrusionPath], position: NDArray[np.float64], seam: Seam
 ) -> tuple[list[ExtrusionPath], NDArray[np.float64]]:
@@ -104,53 +194,52 @@ def order_group(
             if to_end < _rounded((sx - px) * (sx - px) + (sy - py) * (sy - py)):
                 only = only.reversed()
         return [only], only.end
-    # Candidate entries, in this order: every path's start (candidate i for path i), then
-    # every open path's end; a loop is entered at its seam, approximated for ordering by its
-    # centre. On a tie the lowest candidate wins, so a start beats an end and an earlier path
-    # a later one. After an open path the nozzle stands on its other end, itself a candidate,
-    # whose row of the distance matrix gives the next choice.
-    starts: list[list[float]] = []
-    ends: list[list[float]] = []
-    end_of = [-1] * n  # candidate index of each path's end, -1 for a loop
-    path_of = list(range(n))  # path of each candidate
-    for i, p in enumerate(paths):
-        pts = p.points
-        if p.closed:
-            starts.append(pts[:-1].mean(axis=0).tolist())
-        else:
-            starts.append(pts[0].tolist())
-            end_of[i] = n + len(ends)
-            ends.append(pts[-1].tolist())
-            path_of.append(i)
-    xs, ys = np.array(starts + ends).T.copy()
-    matrix = _rounded_row(xs, ys, xs[:, None], ys[:, None]) if len(xs) <= MATRIX_MAX else None
-    dead = np.zeros(len(xs))  # inf for the candidates of paths already chosen
-    row = _rounded_row(xs, ys, *pos.tolist())
+    # After an open path the nozzle stands on its other end, itself a candidate, whose row of
+    # the distance matrix (or, in a big group, whose list of near candidates) gives the next
+    # choice; after a loop, or when no near candidate is left, the row is computed.
+    entries, end_of, path_of = _entries(paths)
+    xs, ys = entries.T.copy()
+    c = len(xs)
+    matrix = _rounded_row(xs, ys, xs[:, None], ys[:, None]) if c <= MATRIX_MAX else None
+    near, off = (None, None) if matrix is not None else (_near_lists(entries) or (None, None))
+    dead = np.zeros(c)  # inf for the candidates of paths already chosen
+    alive = [True] * c
     out: list[ExtrusionPath] = []
     inf = math.inf
+    here = -1  # the candidate the nozzle stands on, -1 for none
     for _ in range(n):
-        k = int((row + dead).argmin())
+        k = -1
+        if here >= 0:
+            if matrix is not None:
+                k = int((matrix[here] + dead).argmin())
+            elif near is not None and off is not None:
+                for j in near[off[here] : off[here + 1]]:
+                    if alive[j]:
+                        k = j
+                        break
+            if k < 0:
+                k = int((_rounded_row(xs, ys, xs[here], ys[here]) + dead).argmin())
+        else:
+            k = int((_rounded_row(xs, ys, *pos.tolist()) + dead).argmin())
         chosen = path_of[k]
         path = paths[chosen]
         other = end_of[chosen]
         dead[chosen] = inf
+        alive[chosen] = False
         if other < 0:
-            path = place_seam(path, pos, seam)
+            path = place_seam(path, pos if here < 0 else entries[here], seam)
+            pos = path.end
             here = -1  # on the seam, no candidate
         else:
             dead[other] = inf
+            alive[other] = False
             if k >= n:
                 path = path.reversed()
                 here = chosen
             else:
                 here = other
         out.append(path)
-        pos = path.end
-        if here >= 0 and matrix is not None:
-            row = matrix[here]
-        else:
-            row = _rounded_row(xs, ys, *pos.tolist())
-    return out, pos
+    return out, out[-1].end
 
 
 def order_islands(islands: Sequence[Polygon], position: NDArray[np.float64]) -> list[int]:
