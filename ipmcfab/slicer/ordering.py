@@ -158,10 +158,12 @@ def _near_lists(entries: NDArray[np.float64]) -> tuple[list[int], list[int]] | N
     # whole number of rounding units, np.round's rint(d * 1e9) divided by 1e9: multiplied back
     # and rounded it is that whole number again, and orders as the distance does, one to one,
     # while below 2^50.
-    units = np.rint(d * 10.0**DISTANCE_DECIMALS).astype(np.int64)
-    span = int(units.max()) + 1 if len(units) else 1
+    units = np.rint(d * 10.0**DISTANCE_DECIMALS)
+    span = float(units.max()) + 1.0 if len(units) else 1.0
     if span > 2**50 or c * c * span >= 2**62:
         return None
+    span = int(span)
+    units = units.astype(np.int64)
     units *= c
     key = np.concatenate([first * (span * c) + second, second * (span * c) + first])
     key += np.concatenate([units, units])

@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import shapely
+from hypothesis import given
+from hypothesis import strategies as st
 
 from ipmcfab.slicer import ordering
 from ipmcfab.slicer.ordering import order_group, order_islands, place_seam
@@ -89,12 +91,18 @@ def _reference_order(
 _NUDGES = np.array([0.0, 0.0, 0.0, 1e-13, -1e-13, 3e-11, -2.5e-10, 2.5e-10, 4e-10])
 
 
-def _random_group(rng: np.random.Generator, n: int, closed_share: float) -> list[ExtrusionPath]:
-    """Paths on a 0.5 mm grid (many exact ties), some nudged (near-ties), open and closed."""
+def _random_group(
+    rng: np.random.Generator, n: int, closed_share: float, extent: int = 8
+) -> list[ExtrusionPath]:
+    """Paths on a 0.5 mm grid (many exact ties), some nudged (near-ties), open and closed.
+
+    Points lie within ``extent`` grid steps of the origin; a small extent for many paths
+    makes duplicated points.
+    """
     paths = []
     for _ in range(n):
         if rng.random() < closed_share:
-            corner = rng.integers(-6, 6, 2) * 0.5
+            corner = rng.integers(-extent + 2, extent - 2, 2) * 0.5
             size = rng.integers(1, 4) * 0.5
             ring = corner + np.array([[0, 0], [size, 0], [size, size], [0, size]], float)
             ring = ring + rng.choice(_NUDGES, ring.shape)
@@ -102,7 +110,7 @@ def _random_group(rng: np.random.Generator, n: int, closed_share: float) -> list
             paths.append(ExtrusionPath(pts, rng.uniform(0.3, 0.6, 4), "perimeter", True))
         else:
             k = int(rng.integers(2, 5))
-            pts = rng.integers(-8, 8, (k, 2)) * 0.5 + rng.choice(_NUDGES, (k, 2))
+            pts = rng.integers(-extent, extent, (k, 2)) * 0.5 + rng.choice(_NUDGES, (k, 2))
             if np.all(pts[0] == pts[-1]):
                 pts[-1, 0] += 0.5
             paths.append(ExtrusionPath(pts, rng.uniform(0.3, 0.6, k - 1), "solid_infill"))
@@ -148,6 +156,123 @@ def test_order_group_matches_the_reference_on_ties_and_near_ties(
         assert _same_paths(got, want) and got_end.tobytes() == want_end.tobytes()
         ties += tied
     assert ties > 100  # the grid does make ties: the rule for them is what is tested
+
+
+def _brute_force_near(entries: np.ndarray, i: int) -> tuple[np.ndarray, np.ndarray]:
+    """Every other candidate, nearest to candidate ``i`` first (rounded squared distance, then
+    index), and those rounded distances: the plain definition."""
+    d = np.round(np.sum((entries - entries[i]) ** 2, axis=1), 9)
+    others = np.delete(np.arange(len(entries)), i)
+    order = others[np.lexsort((others, d[others]))]
+    return order, d[order]
+
+
+@pytest.mark.parametrize("near_count", [2, 4, 16])
+def test_near_lists_are_the_brute_force_order_cut_at_a_strict_gap(
+    monkeypatch: pytest.MonkeyPatch, near_count: int
+) -> None:
+    # Each list must be the start of the plain nearest-first order, and every candidate left
+    # out strictly farther (rounded) than the last one listed: only then is a list's first
+    # live candidate the nearest live one of the whole group.
+    monkeypatch.setattr(ordering, "NEAR_COUNT", near_count)
+    rng = np.random.default_rng(near_count)
+    listed_in_all = tied_in_lists = 0
+    for extent, c in ((6, 300), (12, 400), (40, 500)):
+        entries = rng.integers(-extent, extent, (c, 2)) * 0.5 + rng.choice(_NUDGES, (c, 2))
+        lists = ordering._near_lists(entries)
+        assert lists is not None
+        near, off = lists
+        for i in range(c):
+            listed = near[off[i] : off[i + 1]]
+            order, d = _brute_force_near(entries, i)
+            assert listed == order[: len(listed)].tolist(), (extent, i)
+            if 0 < len(listed) < c - 1:
+                assert d[len(listed)] > d[len(listed) - 1], (extent, i)
+            listed_in_all += len(listed)
+            tied_in_lists += int(np.count_nonzero(np.diff(d[: len(listed)]) == 0))
+    # not vacuous: the lists hold candidates, and ties that only the index breaks
+    assert listed_in_all > 1200 and tied_in_lists > 100
+
+
+def test_near_lists_refuse_coordinates_they_cannot_order() -> None:
+    entries = np.array([[0.0, 0.0], [1.0, 0.0], [np.nan, 1.0], [2.0, 2.0]])
+    assert ordering._near_lists(entries) is None
+    far = np.array([[0.0, 0.0], [1e12, 0.0], [2e12, 1.0], [0.0, 3e12], [5.0, 5.0], [1e12, 1e12]])
+    assert ordering._near_lists(far) is None  # squared distances beyond the sort key
+
+
+def _zigzag_group(rng: np.random.Generator, n: int) -> list[ExtrusionPath]:
+    """Infill-like: n parallel lines 0.5 mm apart in shuffled order, some duplicated, their
+    ends on a grid (exact ties everywhere) with a share nudged by noise."""
+    ys = rng.permutation(np.repeat(np.arange(n - n // 10), 1)[:n].astype(float))
+    ys = np.concatenate([ys, rng.choice(ys, n // 10)])[:n] * 0.5
+    paths = []
+    for y in ys:
+        ends = np.array([[0.0, y], [10.0 + 0.5 * rng.integers(0, 3), y]])
+        ends = ends + rng.choice(_NUDGES, (2, 2))
+        if rng.random() < 0.5:
+            ends = ends[::-1].copy()
+        paths.append(ExtrusionPath(ends, np.array([0.45]), "solid_infill"))
+    return paths
+
+
+@pytest.mark.parametrize("seam", ["rear", "nearest"])
+def test_big_groups_match_the_reference(seam: str) -> None:
+    # more than MATRIX_MAX candidates: the near lists run, as in a big part's infill
+    rng = np.random.default_rng(151)
+    ties = 0
+    groups = [_zigzag_group(rng, n) for n in (130, 260)]
+    groups += [_random_group(rng, n, 0.0, extent) for n, extent in ((150, 6), (200, 20))]
+    groups += [_random_group(rng, 180, 0.1, 30)]
+    for group in groups:
+        assert 2 * len(group) > ordering.MATRIX_MAX
+        start = rng.integers(-8, 8, 2) * 0.5 + rng.choice(_NUDGES, 2)
+        want, want_end, tied = _reference_order(group, start, seam)
+        got, got_end = order_group(group, start, seam)  # type: ignore[arg-type]
+        assert _same_paths(got, want), (len(group), seam)
+        assert got_end.tobytes() == want_end.tobytes()
+        ties += tied
+    assert ties > 50
+
+
+_GRID_POINT = st.tuples(
+    st.integers(-6, 6), st.integers(-6, 6), st.sampled_from(range(len(_NUDGES)))
+)
+
+
+@given(
+    lines=st.lists(st.tuples(_GRID_POINT, _GRID_POINT), min_size=2, max_size=40),
+    loops=st.lists(_GRID_POINT, max_size=3),
+    start=_GRID_POINT,
+    near_count=st.sampled_from([1, 2, 4, 8]),
+)
+def test_near_lists_order_as_the_reference_property(
+    lines: list[tuple[tuple[int, int, int], tuple[int, int, int]]],
+    loops: list[tuple[int, int, int]],
+    start: tuple[int, int, int],
+    near_count: int,
+) -> None:
+    # small groups forced through the near lists (MATRIX_MAX 0), on a 0.5 mm grid with noise:
+    # duplicated points, exact ties and near-ties at every step
+    def point(p: tuple[int, int, int]) -> np.ndarray:
+        return np.array([p[0] * 0.5 + _NUDGES[p[2]], p[1] * 0.5 - _NUDGES[p[2]]])
+
+    group = []
+    for a, b in lines:
+        pts = np.array([point(a), point(b)])
+        if np.all(pts[0] == pts[1]):
+            pts[1, 0] += 0.5
+        group.append(ExtrusionPath(pts, np.array([0.45]), "solid_infill"))
+    for corner in loops:
+        ring = point(corner) + np.array([[0, 0], [1, 0], [1, 1], [0, 1], [0, 0]], float)
+        group.insert(len(group) // 2, ExtrusionPath(ring, np.full(4, 0.45), "perimeter", True))
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(ordering, "MATRIX_MAX", 0)
+        patch.setattr(ordering, "NEAR_COUNT", near_count)
+        got, got_end = order_group(group, point(start), "nearest")
+    want, want_end, _ = _reference_order(group, point(start), "nearest")
+    assert _same_paths(got, want)
+    assert got_end.tobytes() == want_end.tobytes()
 
 
 def test_rounding_in_plain_floats_is_numpys() -> None:
