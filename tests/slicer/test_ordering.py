@@ -204,8 +204,8 @@ def test_near_lists_refuse_coordinates_they_cannot_order() -> None:
 def _zigzag_group(rng: np.random.Generator, n: int) -> list[ExtrusionPath]:
     """Infill-like: n parallel lines 0.5 mm apart in shuffled order, some duplicated, their
     ends on a grid (exact ties everywhere) with a share nudged by noise."""
-    ys = rng.permutation(np.repeat(np.arange(n - n // 10), 1)[:n].astype(float))
-    ys = np.concatenate([ys, rng.choice(ys, n // 10)])[:n] * 0.5
+    rows = np.arange(n - n // 10)
+    ys = rng.permutation(np.concatenate([rows, rng.choice(rows, n // 10)])) * 0.5
     paths = []
     for y in ys:
         ends = np.array([[0.0, y], [10.0 + 0.5 * rng.integers(0, 3), y]])
@@ -235,9 +235,8 @@ def test_big_groups_match_the_reference(seam: str) -> None:
     assert ties > 50
 
 
-_GRID_POINT = st.tuples(
-    st.integers(-6, 6), st.integers(-6, 6), st.sampled_from(range(len(_NUDGES)))
-)
+#: a point of the 0.5 mm grid and the index of its nudge in _NUDGES
+_GRID_POINT = st.tuples(st.integers(-6, 6), st.integers(-6, 6), st.integers(0, len(_NUDGES) - 1))
 
 
 @given(
