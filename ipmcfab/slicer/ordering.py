@@ -8,7 +8,11 @@ vertex nearest the nozzle.
 
 Squared distances are compared rounded to :data:`DISTANCE_DECIMALS` decimals (mm^2), so that
 a tie stays a tie under the 1e-13 mm noise of the geometry and the lower index wins it,
-whatever the noise.
+whatever the noise. A group of at most :data:`MATRIX_MAX` candidates computes all their
+distances to one another at once; a bigger one (a large part's infill: hundreds of lines)
+lists, for each candidate, the candidates within a radius of it, nearest first, takes the
+first one not yet printed, and computes a row of distances only when none is left. Both give
+the order of the plain rule exactly (the tests compare them with it).
 """
 
 from __future__ import annotations
@@ -203,7 +207,8 @@ def order_group(
     xs, ys = entries.T.copy()
     c = len(xs)
     matrix = _rounded_row(xs, ys, xs[:, None], ys[:, None]) if c <= MATRIX_MAX else None
-    near, off = (None, None) if matrix is not None else (_near_lists(entries) or (None, None))
+    lists = _near_lists(entries) if matrix is None else None
+    near, off = lists if lists is not None else ([], [])
     dead = np.zeros(c)  # inf for the candidates of paths already chosen
     alive = [True] * c
     out: list[ExtrusionPath] = []
@@ -214,7 +219,7 @@ def order_group(
         if here >= 0:
             if matrix is not None:
                 k = int((matrix[here] + dead).argmin())
-            elif near is not None and off is not None:
+            elif near:
                 for j in near[off[here] : off[here + 1]]:
                     if alive[j]:
                         k = j
