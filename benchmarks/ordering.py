@@ -15,7 +15,7 @@ Sets of groups:
 * ``sphere-20``: every group of benchmarks/slicer.py's 20 mm sphere at 0.1 mm (small groups:
   the matrix regime, which must not get slower);
 * ``synthetic``: solid infill of three plates with holes (ipmcfab's own rectilinear lines at
-  45 degrees, 0.45 mm apart), 150-700 lines a group, built here, so the script runs on a
+  45 degrees, 0.45 mm apart), 130-350 lines a group, built here, so the script runs on a
   fresh clone.
 
 ``--sweep`` also times the matrix and the near lists on synthetic groups of 40-600
@@ -189,7 +189,7 @@ def synthetic_groups(count: int = 24) -> list[Group]:
     for k in range(count):
         area = _plate(k)
         box = area.bounds
-        # a band of the plate, so groups span 150-700 lines
+        # a band of the plate, so groups span 130-350 lines
         cut = shapely.box(
             box[0], box[1], box[0] + rng.uniform(0.3, 1.0) * (box[2] - box[0]), box[3]
         )

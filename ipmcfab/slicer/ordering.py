@@ -29,7 +29,15 @@ from shapely.geometry import Polygon
 
 from ipmcfab.slicer.paths import ExtrusionPath
 
-__all__ = ["order_group", "order_islands", "place_seam", "DISTANCE_DECIMALS", "MATRIX_MAX"]
+__all__ = [
+    "order_group",
+    "order_islands",
+    "place_seam",
+    "DISTANCE_DECIMALS",
+    "MATRIX_MAX",
+    "NEAR_COUNT",
+    "NEAR_SAMPLE",
+]
 
 Seam = Literal["rear", "nearest"]
 
