@@ -1,7 +1,7 @@
 """order_group against its previous form (a numpy row of distances per step), same process.
 
 ``baseline_order_group`` below is order_group as it was before the near-candidate lists: for
-a group of more than MATRIX_MAX entry candidates it computed one rounded row of distances per
+a group of more than 256 entry candidates it computed one rounded row of distances per
 chosen path. Both run on the same groups in the same process, alternating, over ``--runs``
 rounds; each round times every group of a set once with each; the medians of the rounds'
 totals and their ratio are printed, and every order (paths, reversals, seams, end position)
@@ -14,11 +14,11 @@ Sets of groups:
   by slicing the STL (``--stl``), else skipped with a message;
 * ``sphere-20``: every group of benchmarks/slicer.py's 20 mm sphere at 0.1 mm (small groups:
   the matrix regime, which must not get slower);
-* ``synthetic``: solid infill of three plates with holes (ipmcfab's own rectilinear lines at
+* ``synthetic``: solid infill of 24 seeded plates with holes (ipmcfab's own rectilinear lines at
   45 degrees, 0.45 mm apart), 130-350 lines a group, built here, so the script runs on a
   fresh clone.
 
-``--sweep`` also times the matrix and the near lists on synthetic groups of 40-600
+``--sweep`` also times the matrix and the near lists on synthetic groups of 100-600
 candidates (the crossover that sets MATRIX_MAX).
 
 Run: ``.venv/bin/python benchmarks/ordering.py [--runs 9] [--sweep]``.
