@@ -10,9 +10,10 @@ Squared distances are compared rounded to :data:`DISTANCE_DECIMALS` decimals (mm
 a tie stays a tie under the 1e-13 mm noise of the geometry and the lower index wins it,
 whatever the noise. A group of at most :data:`MATRIX_MAX` candidates computes all their
 distances to one another at once; a bigger one (a large part's infill: hundreds of lines)
-lists, for each candidate, the candidates within a radius of it, nearest first, takes the
-first one not yet printed, and computes a row of distances only when none is left. Both give
-the order of the plain rule exactly (the tests compare them with it).
+lists, for each candidate, the candidates within a radius of it (found in a grid of cells),
+nearest first, takes the first one not yet printed, and computes a row of distances only
+when none is left. Both give the order of the plain rule exactly (the tests compare them
+with it).
 """
 
 from __future__ import annotations
@@ -24,7 +25,6 @@ from typing import Literal
 import numpy as np
 import shapely
 from numpy.typing import NDArray
-from scipy.spatial import cKDTree
 from shapely.geometry import Polygon
 
 from ipmcfab.slicer.paths import ExtrusionPath
@@ -47,7 +47,7 @@ DISTANCE_DECIMALS = 9
 
 #: Most entry candidates (path starts and open paths' ends) of a group whose distances from
 #: one another are computed at once, as a (c, c) matrix; a larger group gets, for each
-#: candidate, the list of candidates near it (from a k-d tree), and a row of distances only
+#: candidate, the list of candidates near it (from a grid of cells), and a row of distances only
 #: when none of those is left. assumption: measured (``benchmarks/ordering.py --sweep``,
 #: synthetic infill), the two cost the same at about 200 candidates; at 100 the matrix takes
 #: half the time, at 400 (growing as c^2) nearly twice as long.
@@ -139,6 +139,51 @@ def _entries(
     return entries, end_of, path_of
 
 
+#: Most candidate pairs :func:`_pairs_within` gathers, per candidate, before a group gives up
+#: its near lists for rows. assumption: a group's lists hold about 2 x NEAR_COUNT each; this
+#: many means points heaped in a few cells, where the lists would cost more than rows (and
+#: memory grows as the square of a heap's size).
+PAIRS_PER_CANDIDATE_MAX = 64
+
+
+def _pairs_within(
+    points: NDArray[np.float64], radius: float
+) -> tuple[NDArray[np.intp], NDArray[np.intp]] | None:
+    """Every pair of ``points`` (c, 2, finite) within ``radius`` of each other, and some
+    farther (the points of neighbouring cells of a grid), as (i, j) index arrays: each pair
+    once, in one direction, no point with itself.
+
+    None when the pairs are too many (more than :data:`PAIRS_PER_CANDIDATE_MAX` per point).
+    """
+    c = len(points)
+    lo = points.min(axis=0)
+    # Cells at least ``radius`` wide hold every pair within it; at most 2^20 a side keep the
+    # keys small (a radius near zero, from points heaped on one another, widens them).
+    width = max(radius, float(np.max(points.max(axis=0) - lo)) / 2**20)
+    cells = np.floor((points - lo) / width)
+    ix, iy = cells[:, 0].astype(np.int64), cells[:, 1].astype(np.int64) + 1
+    rows = int(iy.max()) + 2  # iy + dy stays within 0 .. rows - 1: no key wraps to a column
+    key = ix * rows + iy
+    order = np.argsort(key, kind="stable")
+    sorted_key = key[order]
+    # each unordered pair of cells once: the cell itself (0), and four of its eight neighbours
+    step = np.array([0, 1, rows - 1, rows, rows + 1])  # (dx, dy) (0, 1), (1, -1), (1, 0), (1, 1)
+    # looked up in key order, each row of queries ascending: searchsorted starts each search
+    # where the last ended
+    other = (sorted_key[None, :] + step[:, None]).ravel()
+    start = np.searchsorted(sorted_key, other, side="left")
+    count = np.searchsorted(sorted_key, other, side="right") - start
+    total = int(count.sum())
+    if total > PAIRS_PER_CANDIDATE_MAX * c:
+        return None
+    first = np.repeat(np.tile(order, len(step)), count)
+    at = np.arange(total) - np.repeat(np.cumsum(count) - count, count)
+    second = order[np.repeat(start, count) + at]
+    keep = first < second
+    keep[int(count[:c].sum()) :] = True  # across cells every pair is met once
+    return first[keep], second[keep]
+
+
 def _near_lists(entries: NDArray[np.float64]) -> tuple[list[int], list[int]] | None:
     """For each candidate, the candidates near it, nearest first: ``near[off[i]:off[i + 1]]``.
 
@@ -152,16 +197,20 @@ def _near_lists(entries: NDArray[np.float64]) -> tuple[list[int], list[int]] | N
     c = len(entries)
     if not np.isfinite(entries).all():
         return None
-    tree = cKDTree(entries, balanced_tree=False, compact_nodes=False)
     sample = entries[:: max(1, c // NEAR_SAMPLE)]
-    radius = float(np.median(tree.query(sample, k=min(NEAR_COUNT + 1, c))[0][:, -1]))
+    to_sample = (sample[:, None, 0] - entries[None, :, 0]) ** 2
+    to_sample += (sample[:, None, 1] - entries[None, :, 1]) ** 2
+    k = min(NEAR_COUNT, c - 1)  # the 0th nearest of each sample is itself
+    radius = float(np.median(np.sqrt(np.partition(to_sample, k, axis=1)[:, k])))
     if not radius > 0.0:
         return None
-    pairs = tree.query_pairs(radius, output_type="ndarray")
-    first, second = pairs[:, 0], pairs[:, 1]
+    pairs = _pairs_within(entries, radius)
+    if pairs is None:
+        return None
+    first, second = pairs
     d = _rounded_row(entries[second, 0], entries[second, 1], entries[first, 0], entries[first, 1])
-    # The tree reports every pair within ``radius`` (its own arithmetic, exact to ~1e-15
-    # relative); a candidate it leaves out has a squared distance of at least about radius^2.
+    # Every pair within ``radius`` is among the pairs (and more); a candidate left out has a
+    # squared distance of at least about radius^2.
     # Kept: those at least 1e-8 relative (plus 1e-8 mm^2, ten rounding units) below, so a
     # left-out candidate's rounded distance is strictly larger than any kept one's.
     kept = d < radius * radius * (1.0 - 1e-8) - 1e-8

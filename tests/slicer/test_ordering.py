@@ -310,3 +310,23 @@ def test_order_islands_matches_the_reference() -> None:
             islands = [shapely.box(x, y, x + 2.0, y + 1.0) for x, y in corners]
             start = rng.integers(-2, 32, 2) * 1.0
             assert order_islands(islands, start) == _reference_islands(islands, start)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_grid_pairs_hold_every_pair_within_the_radius_once(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    c = int(rng.integers(50, 400))
+    points = rng.uniform(-20, 20, (c, 2))
+    points[: c // 5] = points[c // 5 : 2 * (c // 5)] + rng.choice(_NUDGES, (c // 5, 2))  # heaps
+    radius = float(rng.choice([1e-12, 0.3, 1.0, 2.5]))
+    pairs = ordering._pairs_within(points, radius)
+    if pairs is None:  # refused only when heaped too densely for lists to pay
+        assert radius >= 2.5
+        return
+    first, second = np.minimum(*pairs), np.maximum(*pairs)
+    assert (first < second).all()  # no point paired with itself
+    found = set(zip(first.tolist(), second.tolist(), strict=True))
+    assert len(found) == len(first)  # each pair once, in one direction
+    d = np.hypot(*(points[:, None, :] - points[None, :, :]).transpose(2, 0, 1))
+    i, j = np.nonzero(np.triu(d <= radius, k=1))
+    assert set(zip(i.tolist(), j.tolist(), strict=True)) <= found
