@@ -204,3 +204,25 @@ def test_absurd_layer_heights_and_gcode_numbers_are_one_line_errors(tmp_path: Pa
         out.write_text(text)
         r = runner.invoke(app, ["gcode-info", str(out), "--json"])
         assert r.exit_code == 2 and "line 1" in r.stderr and r.stdout == ""
+
+
+def test_slicing_a_clean_stl_loads_neither_trimesh_nor_scipy(tmp_path: Path) -> None:
+    """Their imports cost more than a small part's whole slice (scipy.spatial alone 0.25 s):
+    a 60 mm plate (its infill groups big enough for the ordering's near lists) is sliced by
+    the command, in a fresh interpreter, without either."""
+    import subprocess
+    import sys
+
+    plate = tmp_path / "plate.stl"
+    trimesh.creation.box([60.0, 60.0, 0.3]).export(plate)
+    code = (
+        "import sys\n"
+        "from ipmcfab.cli import main\n"
+        f"sys.argv = ['ipmcfab', 'slice', {str(plate)!r}, '-o', {str(tmp_path / 'p.gcode')!r},"
+        " '--quiet']\n"
+        "try:\n    main()\nexcept SystemExit as done:\n    assert not done.code, done.code\n"
+        "print(sorted({m.split('.')[0] for m in sys.modules} & {'scipy', 'trimesh'}))\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert run.stdout.strip().splitlines()[-1] == "[]"
+    assert (tmp_path / "p.gcode").stat().st_size > 0
