@@ -8,7 +8,7 @@ like every bead. Layers: Z up, travel (routed, or lifted), beads. End: lift, hea
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from itertools import pairwise
 
@@ -22,7 +22,7 @@ from ipmcfab.slicer.flow import bead_area_mm2, filament_area_mm2
 from ipmcfab.slicer.leftout import LeftOut
 from ipmcfab.slicer.paths import ROLES, ExtrusionPath, LayerPaths
 from ipmcfab.slicer.settings import SliceSettings
-from ipmcfab.slicer.writer import GcodeWriter
+from ipmcfab.slicer.writer import GcodeWriter, Route, Travels
 from ipmcfab.specs.materials import Material
 from ipmcfab.specs.printer import Printer
 from ipmcfab.specs.printing import PrintProperties
@@ -112,7 +112,6 @@ class _Emitter:
         self.volume = 0.0
         self.length_mm: dict[str, float] = {r: 0.0 for r in ROLES}
         self.travel_mm = 0.0
-        self.retracted = False
         self.z_max = printer.build_z_mm
 
     def moves(
@@ -143,10 +142,6 @@ class _Emitter:
         targets = np.delete(points, firsts, axis=0)
         return LayerMoves(targets, melt / self.fil_area, np.asarray(speed, dtype=float), starts)
 
-    def retracts(self, travel_mm: float) -> bool:
-        """Whether a travel this long pulls the filament back."""
-        return self.p.retract_length_mm > 0 and travel_mm >= RETRACT_MIN_MM
-
     def path(self, path: ExtrusionPath, height_mm: float, nominal_mm_s: float) -> float:
         area = bead_area_mm2(path.widths, height_mm)
         speed = limited_speed_mm_s(area, nominal_mm_s, self.p, self.fil_d)
@@ -160,24 +155,70 @@ class _Emitter:
         self.volume += float(melt.sum())
         return float(melt.sum())
 
-    def travel(self, points: list[list[float]], hop: bool, z: float, hop_mm: float) -> None:
-        """Travel along ``points`` ([x, y] each, mm), lifted when ``hop``."""
-        length = _route_mm(points)
-        self.travel_mm += length
-        if length < 1e-6:
-            return
-        if self.retracts(length):
-            self.w.retract(self.p.retract_length_mm, self.p.retract_speed_mm_s)
-            self.retracted = True
-        if hop and hop_mm > 0:
-            self.w.move_z(min(z + hop_mm, self.z_max), Z_SPEED_MM_S)  # stay in the build volume
-        for x, y in points[1:]:
-            self.w.travel(x, y, self.p.travel_speed_mm_s)
-        if hop and hop_mm > 0:
-            self.w.move_z(z, Z_SPEED_MM_S)
-        if self.retracted:
-            self.w.unretract(self.p.retract_length_mm, self.p.retract_speed_mm_s)
-            self.retracted = False
+    def travels(
+        self,
+        lp: LayerPaths,
+        z: float,
+        hop_mm: float,
+        role: str | None,
+        before: Mapping[int, str],
+    ) -> Travels:
+        """How the writer reaches each path of ``lp`` at height ``z``; adds the routes to
+        ``travel_mm``.
+
+        A travel shorter than 1e-6 mm writes nothing; one of at least :data:`RETRACT_MIN_MM`
+        pulls the filament back when the material retracts; a hop (``lp.hops``) is lifted by
+        ``hop_mm`` (within the build volume); the rest are a ``G0`` to each point after the
+        route's start. A ``;TYPE:`` goes after the travel where the role (``role``, or each
+        path's own when None) changes; ``before[k]`` before path ``k``'s travel.
+        """
+        routes = lp.travels
+        counts = np.fromiter(map(len, routes), dtype=np.int64, count=len(routes))
+        points = np.concatenate(routes)
+        ends = np.cumsum(counts)
+        step = points[ends - 1] - points[ends - counts]
+        # as math.dist (np.hypot may differ in the last bit, and the length decides what is
+        # written); a route of more points sums its legs
+        length = np.fromiter(
+            map(math.hypot, step[:, 0].tolist(), step[:, 1].tolist()),
+            dtype=float,
+            count=len(routes),
+        )
+        for k in np.flatnonzero(counts != 2).tolist():
+            length[k] = _route_mm(routes[k].tolist())
+        self.travel_mm = float(np.cumsum(np.concatenate(([self.travel_mm], length)))[-1])
+        moving = length >= 1e-6
+        retract = moving & (length >= RETRACT_MIN_MM) & (self.p.retract_length_mm > 0)
+        lift = moving & np.asarray(lp.hops, dtype=bool) & (hop_mm > 0)
+        plain = moving & ~retract & ~lift
+        up = (min(z + hop_mm, self.z_max), z)  # stay in the build volume
+        pulled = (self.p.retract_length_mm, self.p.retract_speed_mm_s)
+        special = {
+            k: Route(
+                routes[k][1:].tolist(), up if lift[k] else None, pulled if retract[k] else None
+            )
+            for k in np.flatnonzero(retract | lift).tolist()
+        }
+        legs = np.where(plain, counts - 1, 0)
+        taken = np.repeat(plain, counts)
+        taken[ends - counts] = False  # a route's start is where the nozzle is
+        if role:
+            changes, names = [0], [role]
+        else:
+            index = np.fromiter(
+                (ROLE_INDEX[p.role] for p in lp.paths), dtype=np.int64, count=len(lp.paths)
+            )
+            changes = np.flatnonzero(np.diff(index, prepend=-1)).tolist()
+            names = [ROLES[i] for i in index[changes].tolist()]
+        return Travels(
+            legs,
+            points[taken],
+            self.p.travel_speed_mm_s,
+            Z_SPEED_MM_S,
+            special,
+            before,
+            {k: f";TYPE:{name}" for k, name in zip(changes, names, strict=True)},
+        )
 
 
 def write_layer_paths(
@@ -187,46 +228,15 @@ def write_layer_paths(
     z: float,
     hop_mm: float,
     role: str | None = None,
-    mark: Callable[[int], None] | None = None,
+    before: Mapping[int, str] | None = None,
 ) -> None:
     """Write the travel to each path of ``lp`` (at least one) and its moves (``em.moves``).
 
     role : one ``;TYPE:`` for all the paths (a purge tower), or each path's own (None).
-    mark(k) : writes what goes in before path ``k``'s travel (a preheat).
-
-    The moves are reckoned in blocks (:meth:`GcodeWriter.extrude_paths`); a retraction moves
-    the extruder between two paths, so a block ends where one is made.
+    before : {k: line} written before path ``k``'s travel (a preheat).
     """
-    paths, hops = lp.paths, lp.hops
-    points = [t.tolist() for t in lp.travels]  # most routes are two points: plain floats
-    current = ""
-
-    def before(k: int) -> None:
-        nonlocal current
-        if mark is not None:
-            mark(k)
-        em.travel(points[k], hops[k], z, hop_mm)
-        name = role or paths[k].role
-        if name != current:
-            current = name
-            em.w.comment(f"TYPE:{name}")
-
-    cuts = [k for k in range(1, len(paths)) if em.retracts(_route_mm(points[k]))]
-    starts = moves.starts.tolist()
-    for first, stop in pairwise([0, *cuts, len(paths)]):
-        before(first)  # its travel may retract: written before the block's E is reckoned
-        a, b = starts[first], moves.of_path(stop - 1).stop
-
-        def between(j: int, first: int = first) -> None:
-            before(first + j)
-
-        em.w.extrude_paths(
-            moves.xy[a:b],
-            moves.e_mm[a:b],
-            moves.speed_mm_s[a:b],
-            [s - a for s in starts[first:stop]],
-            between,
-        )
+    travels = em.travels(lp, z, hop_mm, role, before or {})
+    em.w.extrude_paths(moves.xy, moves.e_mm, moves.speed_mm_s, moves.starts, travels)
 
 
 def _header(

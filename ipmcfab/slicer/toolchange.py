@@ -229,12 +229,8 @@ def _write_paths(
         # no stretch short enough: the last path alone outlasts the lead, start with it
         at = int(late[0]) if len(late) else max(len(times) - 1, 0)
     if moves is not None:
-
-        def mark(k: int) -> None:
-            if preheat is not None and k == at:
-                em.w.raw(preheat[1], preheat[2])
-
-        write_layer_paths(em, lp, moves, z, hop_mm, role, mark)
+        notes = {at: GcodeWriter.line(*preheat[1:])} if preheat and at is not None else {}
+        write_layer_paths(em, lp, moves, z, hop_mm, role, notes)
     if preheat is not None and at == len(lp.paths):
         em.w.raw(preheat[1], preheat[2])
 
