@@ -229,14 +229,15 @@ def write(
     settings: SliceSettings,
     layer: Callable[[ProgramWriter, LayerPaths], None],
 ) -> tuple[float, str]:
-    """Seconds to write ``layers`` with ``layer``, and the whole program's text."""
+    """Seconds to write the program of ``layers`` with ``layer`` (start, layers and end:
+    the new writer writes its last batch of layers at the end), and the program's text."""
     first = (float(layers[0].top_z_mm), float(layers[0].height_mm))
-    program = ProgramWriter("mesh", material, bench.PRINTER, settings, first)
     start = time.perf_counter()
+    program = ProgramWriter("mesh", material, bench.PRINTER, settings, first)
     for lp in layers:
         layer(program, lp)
-    took = time.perf_counter() - start
-    return took, program.finish().gcode
+    text = program.finish().gcode
+    return time.perf_counter() - start, text
 
 
 def main() -> None:

@@ -45,6 +45,10 @@ Z_SPEED_MM_S = 5.0
 #: Shortest travel that retracts, when the material retracts at all (mm). assumption: as
 #: PrusaSlicer's default ``retract_before_travel`` of 2 mm.
 RETRACT_MIN_MM = 2.0
+#: Moves formatted at once by :class:`ProgramWriter` (a batch of layers). assumption: big
+#: enough that setting up the formatting costs little per line, small enough that the batch's
+#: byte matrix (about 60 bytes a line) stays a few MB.
+BATCH_MOVES = 50_000
 #: Lift after the last layer (mm). assumption: clears the part for removal.
 END_LIFT_MM = 10.0
 
@@ -162,6 +166,7 @@ class _Emitter:
         hop_mm: float,
         role: str | None,
         before: Mapping[int, str],
+        level: float | None = None,
     ) -> Travels:
         """How the writer reaches each path of ``lp`` at height ``z``; adds the routes to
         ``travel_mm``.
@@ -170,7 +175,8 @@ class _Emitter:
         pulls the filament back when the material retracts; a hop (``lp.hops``) is lifted by
         ``hop_mm`` (within the build volume); the rest are a ``G0`` to each point after the
         route's start. A ``;TYPE:`` goes after the travel where the role (``role``, or each
-        path's own when None) changes; ``before[k]`` before path ``k``'s travel.
+        path's own when None) changes; ``before[k]`` before path ``k``'s travel. level : the
+        layer's height, when the first travel moves Z there first (mm).
         """
         routes = lp.travels
         counts = np.fromiter(map(len, routes), dtype=np.int64, count=len(routes))
@@ -199,6 +205,10 @@ class _Emitter:
             )
             for k in np.flatnonzero(retract | lift).tolist()
         }
+        if level is not None:  # a layer's first travel: down to it first
+            plain[0] = False
+            first = special.get(0, Route(routes[0][1:].tolist() if moving[0] else []))
+            special[0] = Route(first.legs, first.lift, first.retract, level)
         legs = np.where(plain, counts - 1, 0)
         taken = np.repeat(plain, counts)
         taken[ends - counts] = False  # a route's start is where the nozzle is
@@ -321,6 +331,8 @@ class ProgramWriter:
         p = material.printing
         w = self.w = GcodeWriter(relative_e=settings.relative_e)
         self.em = _Emitter(w, material, printer)
+        self._pending: list[tuple[LayerMoves, Travels]] = []
+        self._pending_moves = 0
         w.raw("G21", "millimetres")
         w.raw("G90", "absolute XYZ")
         w.extrusion_mode()
@@ -343,24 +355,54 @@ class ProgramWriter:
         self.prime_volume = self.em.volume
 
     def layer(self, layer: LayerPaths) -> None:
-        """Write the next layer (printer coordinates, mm)."""
+        """Add the next layer (printer coordinates, mm).
+
+        Layers are written in batches of about :data:`BATCH_MOVES` moves (formatting a line
+        costs far less than setting up the formatting of a batch); :meth:`finish` writes the
+        last batch.
+        """
         w, em, p = self.w, self.em, self.material.printing
         z = float(layer.top_z_mm)
         speed = p.first_layer_speed_mm_s if layer.index == 0 else p.print_speed_mm_s
-        w.comment(f"LAYER:{layer.index}")
-        w.comment(f"Z:{z:.4f} HEIGHT:{layer.height_mm:.4f}")
-        w.move_z(z, Z_SPEED_MM_S)
+        head = f";LAYER:{layer.index}\n;Z:{z:.4f} HEIGHT:{layer.height_mm:.4f}"
         if layer.paths:
             moves = em.moves(layer.paths, layer.height_mm, speed)
-            write_layer_paths(em, layer, moves, z, self.settings.z_hop_mm)
+            travels = em.travels(layer, z, self.settings.z_hop_mm, None, {0: head}, level=z)
+            self._pending.append((moves, travels))
+            self._pending_moves += len(moves.e_mm)
+            if self._pending_moves >= BATCH_MOVES:
+                self._flush()
+        else:
+            self._flush()
+            w.raw(head)
+            w.move_z(z, Z_SPEED_MM_S)
         self.layers += 1
         self.top_z_mm = z
+
+    def _flush(self) -> None:
+        """Write the layers added and not yet written."""
+        if not self._pending:
+            return
+        moves = [m for m, _ in self._pending]
+        sizes = np.array([len(m.e_mm) for m in moves])
+        starts = np.concatenate(
+            [m.starts + at for m, at in zip(moves, np.cumsum(sizes) - sizes, strict=True)]
+        )
+        self.w.extrude_paths(
+            np.concatenate([m.xy for m in moves]),
+            np.concatenate([m.e_mm for m in moves]),
+            np.concatenate([m.speed_mm_s for m in moves]),
+            starts,
+            Travels.joined([t for _, t in self._pending]),
+        )
+        self._pending, self._pending_moves = [], 0
 
     def finish(self, lost: LeftOut | None = None) -> ProgramOutput:
         """The whole program: the header, the layers written, the end.
 
         lost : features left out, stated in the header for a reader of the file.
         """
+        self._flush()
         w, d = self.w, dialect(self.flavor)
         w.comment("TYPE:end")
         w.move_z(min(self.top_z_mm + END_LIFT_MM, self.printer.build_z_mm), Z_SPEED_MM_S)

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from itertools import pairwise
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -65,8 +64,8 @@ _G0, _G1, _Y, _E, _F, _NEWLINE = _words(["G0 X", "G1 X", " Y", " E", " F", "\n"]
 
 def _number_words(
     scaled: NDArray[np.float64], negative: NDArray[np.bool_], decimals: int
-) -> list[NDArray[np.uint32]]:
-    """The words of ``f"{v:.{decimals}f}"`` for each v = +/-scaled / 10**decimals.
+) -> NDArray[np.uint32]:
+    """(n, words) the words of ``f"{v:.{decimals}f}"`` for each v = +/-scaled / 10**decimals.
 
     scaled (n,) : |v| times 10**decimals, whole numbers. negative (n,) : v's sign bit (so
     that -0.0004 is written "-0.000", as Python writes it). decimals : 3 or 5.
@@ -91,7 +90,7 @@ def _number_words(
     else:
         high, low = np.divmod(frac, 1000)
         cols += [_POINT2[high], _INNER[low]]
-    return cols
+    return np.stack(cols, axis=-1)
 
 
 def _literal_words(text: str, width: int) -> NDArray[np.uint32]:
@@ -103,8 +102,9 @@ def _literal_words(text: str, width: int) -> NDArray[np.uint32]:
 
 @dataclass(frozen=True)
 class Route:
-    """A travel written move by move (mm, mm/s): pulled back first and pushed forward last
-    when ``retract``, lifted to ``lift[0]`` and lowered to ``lift[1]`` around its legs.
+    """A travel written move by move (mm, mm/s): first down (or up) to ``level`` when it
+    starts a layer, pulled back when ``retract``, lifted to ``lift[0]``, its legs, lowered to
+    ``lift[1]``, and the filament pushed forward again.
 
     legs : [[x, y], ...] the points it goes through, its end last (its start not included).
     retract : (length mm, speed mm/s), or None.
@@ -113,6 +113,7 @@ class Route:
     legs: list[list[float]]
     lift: tuple[float, float] | None = None
     retract: tuple[float, float] | None = None
+    level: float | None = None
 
 
 @dataclass(frozen=True)
@@ -138,6 +139,28 @@ class Travels:
     def none(cls, paths: int) -> Travels:
         """No travel and no line before any of ``paths`` paths."""
         return cls(np.zeros(paths, dtype=np.int64), np.zeros((0, 2)), 0.0)
+
+    @classmethod
+    def joined(cls, parts: Sequence[Travels]) -> Travels:
+        """The travels of consecutive blocks as one (the speeds are the first's)."""
+        before: dict[int, str] = {}
+        after: dict[int, str] = {}
+        routes: dict[int, Route] = {}
+        at = 0
+        for t in parts:
+            routes.update({at + k: r for k, r in t.routes.items()})
+            before.update({at + k: line for k, line in t.before.items()})
+            after.update({at + k: line for k, line in t.after.items()})
+            at += len(t.legs)
+        return cls(
+            np.concatenate([t.legs for t in parts]),
+            np.concatenate([t.legs_xy for t in parts]),
+            parts[0].speed_mm_s,
+            parts[0].z_speed_mm_s,
+            routes,
+            before,
+            after,
+        )
 
 
 class GcodeWriter:
@@ -205,10 +228,15 @@ class GcodeWriter:
         self._z = z
         self._lines.append(f"G0 Z{z:.3f}{self._f(speed_mm_s)}")
 
-    def route(self, route: Route, speed_mm_s: float, z_speed_mm_s: float) -> None:
-        """Travel along ``route`` at ``speed_mm_s``, lifting and lowering at ``z_speed_mm_s``."""
+    def _route(
+        self, route: Route, speed_mm_s: float, z_speed_mm_s: float, e: tuple[float, float]
+    ) -> None:
+        """Travel along ``route`` at ``speed_mm_s``, moving Z at ``z_speed_mm_s``; ``e`` are
+        the E its retraction writes, pulling and pushing (already reckoned)."""
+        if route.level is not None:
+            self.move_z(route.level, z_speed_mm_s)
         if route.retract is not None:
-            self.retract(*route.retract)
+            self._lines.append(f"G1 E{e[0]:.5f}{self._f(route.retract[1])}")
         if route.lift is not None:
             self.move_z(route.lift[0], z_speed_mm_s)
         for x, y in route.legs:
@@ -216,7 +244,7 @@ class GcodeWriter:
         if route.lift is not None:
             self.move_z(route.lift[1], z_speed_mm_s)
         if route.retract is not None:
-            self.unretract(*route.retract)
+            self._lines.append(f"G1 E{e[1]:.5f}{self._f(route.retract[1])}")
 
     def _e_only(self, e_mm: float, speed_mm_s: float) -> None:
         self._target_e += e_mm
@@ -259,97 +287,73 @@ class GcodeWriter:
         speed (mm/s), path ``k``'s from ``starts[k]`` on (``starts[0]`` is 0).
 
         E and F are computed for all the moves at once: the running total is a cumulative sum
-        (the additions in file order) and the rounding is Python's (:func:`round_half_even`).
-        F is written where it changes: within a path against the move before, at a path's
-        start against whatever its travel left. A route that retracts moves the extruder, so
-        the moves are reckoned in blocks that begin at such a route.
+        (the additions in file order, a retraction's pull and push among them) and the
+        rounding is Python's (:func:`round_half_even`). F is written where it changes: within
+        a path against the move before, at a path's start against whatever its travel left.
         """
         n = len(e_mm)
         if n == 0:
             return
-        begins = np.asarray(starts, dtype=np.int64)
-        paths = len(begins)
-        t = travels if travels is not None else Travels.none(paths)
-        cuts = sorted(k for k, r in t.routes.items() if k and r.retract is not None)
-        if not cuts:
-            self._block(xy, e_mm, speeds_mm_s, begins, t, 0, t.legs_xy)
-            return
-        moves = [*begins.tolist(), n]
-        legs = np.concatenate(([0], np.cumsum(t.legs))).tolist()
-        for lo, hi in pairwise([0, *cuts, paths]):
-            a, b = moves[lo], moves[hi]
-            block = slice(a, b)
-            there = t.legs_xy[legs[lo] : legs[hi]]
-            self._block(xy[block], e_mm[block], speeds_mm_s[block], begins[lo:hi] - a, t, lo, there)
-
-    def _block(
-        self,
-        xy: NDArray[np.float64],
-        e_mm: NDArray[np.float64],
-        speeds_mm_s: NDArray[np.float64],
-        starts: NDArray[np.int64],
-        t: Travels,
-        lo: int,
-        legs_xy: NDArray[np.float64],
-    ) -> None:
-        """:meth:`extrude_paths` for paths ``lo`` on (``starts`` from 0, their legs
-        ``legs_xy``), of which only the first route may retract."""
-        paths, n = len(starts), len(e_mm)
-        hi = lo + paths
-        first = t.routes.get(lo)
-        pulled = first is not None and first.retract is not None
-        if first is not None and pulled:
-            # it moves the extruder: written before the block's E is reckoned
-            if lo in t.before:
-                self._lines.append(t.before[lo])
-            self.route(first, t.speed_mm_s, t.z_speed_mm_s)
-            if lo in t.after:
-                self._lines.append(t.after[lo])
-        target = np.cumsum(np.concatenate(([self._target_e], e_mm)))[1:]
+        starts = np.asarray(starts, dtype=np.int64)
+        t = travels if travels is not None else Travels.none(len(starts))
+        routed = sorted(t.routes)
+        # The filament of the moves and, before the moves of a path whose route retracts,
+        # the pull and the push, in file order.
+        pulls = [k for k in routed if t.routes[k].retract is not None]
+        shift = np.zeros(n, dtype=np.int64)
+        pull_at = starts[pulls] + 2 * np.arange(len(pulls))
+        if pulls:
+            np.add.at(shift, starts[pulls], 2)
+            shift = np.cumsum(shift)
+        added = np.empty(n + 2 * len(pulls))
+        added[np.arange(n) + shift] = e_mm
+        for j, k in enumerate(pulls):
+            length = t.routes[k].retract[0]  # type: ignore[index]
+            added[pull_at[j]], added[pull_at[j] + 1] = -length, length
+        target = np.cumsum(np.concatenate(([self._target_e], added)))[1:]
         total = round_half_even(target, 5)
         if self._relative:
             value = round_half_even(total - np.concatenate(([self._written_e], total[:-1])), 5)
         else:
             value = total.copy()
         value[value == 0] = 0.0  # never "-0.00000"
+        pull_e, push_e = value[pull_at].tolist(), value[pull_at + 1].tolist()
+        pushed = {k: (pull_e[j], push_e[j]) for j, k in enumerate(pulls)}
+        if pulls:
+            value = value[np.arange(n) + shift]
         feed = round_half_even(np.asarray(speeds_mm_s, dtype=float) * 60.0, 3)
 
         # the feed each travel finds (that of the last move before it) and the one it leaves
-        legs = t.legs[lo:hi]
-        found = np.empty(paths)
+        found = np.empty(len(starts))
         found[0] = np.nan if self._feed is None else self._feed  # nan: unlike any feed
         found[1:] = feed[starts[1:] - 1]
         travel_feed = round(t.speed_mm_s * 60.0, 3)
-        left = np.where(legs > 0, travel_feed, found)
+        left = np.where(t.legs > 0, travel_feed, found)
         # the other lines: (path, slot, text), slot 0 before the travel, 1 a route, 2 after
-        others: list[tuple[int, int, str]] = []
-        for k, text in t.before.items():
-            if lo + pulled <= k < hi:
-                others.append((k - lo, 0, text))
-        for k, text in t.after.items():
-            if lo + pulled <= k < hi:
-                others.append((k - lo, 2, text))
-        routed = sorted(k for k in t.routes if lo + pulled <= k < hi)
+        others = [(k, 0, line) for k, line in t.before.items()]
+        others += [(k, 2, line) for k, line in t.after.items()]
         if routed:  # written move by move from the feed each finds; Z follows in order
             lines = self._lines
             try:
                 for k in routed:
                     self._lines = []
-                    before = float(found[k - lo])
+                    before = float(found[k])
                     self._feed = None if before != before else before
-                    self.route(t.routes[k], t.speed_mm_s, t.z_speed_mm_s)
-                    left[k - lo] = np.nan if self._feed is None else self._feed
+                    self._route(t.routes[k], t.speed_mm_s, t.z_speed_mm_s, pushed.get(k, (0, 0)))
+                    left[k] = np.nan if self._feed is None else self._feed
                     if self._lines:
-                        others.append((k - lo, 1, "\n".join(self._lines)))
+                        others.append((k, 1, "\n".join(self._lines)))
             finally:
                 self._lines = lines
         has_f = np.empty(n, dtype=bool)
         has_f[0] = False
         has_f[1:] = feed[1:] != feed[:-1]
         has_f[starts] = feed[starts] != left
-        travel_f = (legs > 0) & (found != travel_feed)
+        travel_f = (t.legs > 0) & (found != travel_feed)
         self._lines.append(
-            _layout(xy, value, feed, has_f, starts, legs, legs_xy, travel_f, travel_feed, others)
+            _layout(
+                xy, value, feed, has_f, starts, t.legs, t.legs_xy, travel_f, travel_feed, others
+            )
         )
         self._feed = float(feed[-1])
         self._target_e, self._written_e = float(target[-1]), float(total[-1])
@@ -377,34 +381,32 @@ def _layout(
     travel, 1 a route, 2 after it.
     """
     n, m = len(e), len(legs_xy)
-    # The numeric rows, moves first, then the legs; each a G1 line of words:
-    # "G1 X" x " Y" y " E" e " F" f "\n", with E blank on the legs and F where not written.
-    x = np.concatenate((xy[:, 0], legs_xy[:, 0]))
-    y = np.concatenate((xy[:, 1], legs_xy[:, 1]))
-    e = np.concatenate((e, np.zeros(m)))
-    f = np.concatenate((feed, np.full(m, travel_feed)))
+    # The numeric rows, moves first, then the legs; each a line of words
+    # "G1 X" x " Y" y " E" e " F" f "\n", with no E on the legs and F only where written.
+    points = np.concatenate((xy, legs_xy)).reshape(-1)
+    xyw = _number_words(_rounded_scaled(np.abs(points), 3), np.signbit(points), 3)
+    xyw = xyw.reshape(n + m, 2, -1)
+    ew = _number_words(np.rint(np.abs(e) * 1e5), np.signbit(e), 5)
     first_leg = np.cumsum(legs) - legs
     with_f = np.concatenate((has_f, np.zeros(m, dtype=bool)))
     with_f[n + first_leg[travel_f]] = True
-    xw = _number_words(_rounded_scaled(np.abs(x), 3), np.signbit(x), 3)
-    yw = _number_words(_rounded_scaled(np.abs(y), 3), np.signbit(y), 3)
-    ew = _number_words(np.rint(np.abs(e) * 1e5), np.signbit(e), 5)
-    fw = _number_words(np.rint(np.abs(f) * 1e3), np.signbit(f), 3)
-    e_at = 1 + len(xw) + 1 + len(yw)
-    f_at = e_at + 1 + len(ew)
-    width = f_at + 1 + len(fw) + 1
-    num = np.empty((n + m, width), dtype=np.uint32)
+    f = np.concatenate((feed, np.full(m, travel_feed)))[with_f]
+    fw = _number_words(np.rint(f * 1e3), np.signbit(f), 3)
+    k = xyw.shape[2]
+    e_at = 2 + 2 * k
+    f_at = e_at + 1 + ew.shape[1]
+    width = f_at + 1 + fw.shape[1] + 1
+    num = np.zeros((n + m, width), dtype=np.uint32)
     num[:n, 0] = _G1
     num[n:, 0] = _G0
-    num[:, 1 + len(xw)] = _Y
-    num[:, e_at] = _E
-    num[:, f_at] = _F
+    num[:, 1 : 1 + k] = xyw[:, 0]
+    num[:, 1 + k] = _Y
+    num[:, 2 + k : e_at] = xyw[:, 1]
+    num[:n, e_at] = _E
+    num[:n, e_at + 1 : f_at] = ew
+    num[with_f, f_at] = _F
+    num[with_f, f_at + 1 : -1] = fw
     num[:, -1] = _NEWLINE
-    for at, number in ((1, xw), (2 + len(xw), yw), (e_at + 1, ew), (f_at + 1, fw)):
-        for j, column in enumerate(number):
-            num[:, at + j] = column
-    num[n:, e_at:f_at] = 0
-    num[~with_f, f_at:-1] = 0
 
     # Each path's rows: [slot 0][legs or slot 1][slot 2][moves]; the other lines take as
     # many rows as they need.
