@@ -34,10 +34,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import slicer as bench  # noqa: E402  (benchmarks/slicer.py: its parts and settings)
 
 from ipmcfab.slicer import SliceSettings, slice_part  # noqa: E402
-from ipmcfab.slicer.paths import LayerPaths  # noqa: E402
+from ipmcfab.slicer.feeds import limited_speed_mm_s  # noqa: E402
+from ipmcfab.slicer.flow import bead_area_mm2  # noqa: E402
+from ipmcfab.slicer.paths import ROLES, ExtrusionPath, LayerPaths  # noqa: E402
 from ipmcfab.slicer.pipeline import place_on_bed  # noqa: E402
 from ipmcfab.slicer.program import (  # noqa: E402
     RETRACT_MIN_MM,
+    ROLE_INDEX,
     Z_SPEED_MM_S,
     LayerMoves,
     ProgramWriter,
@@ -155,6 +158,29 @@ def _old_write_layer_paths(
         )
 
 
+def _old_moves(
+    em: _Emitter, paths: Sequence[ExtrusionPath], height_mm: float, nominal_mm_s: float
+) -> LayerMoves:
+    widths = np.concatenate([p.widths for p in paths])
+    points = np.concatenate([p.points for p in paths])
+    counts = np.fromiter((len(p.points) for p in paths), dtype=np.int64, count=len(paths))
+    firsts = np.cumsum(counts) - counts
+    step = np.diff(points, axis=0)
+    lengths = np.delete(np.hypot(step[:, 0], step[:, 1]), firsts[1:] - 1)
+    area = bead_area_mm2(widths, height_mm)
+    speed = limited_speed_mm_s(area, nominal_mm_s, em.p, em.fil_d)
+    melt = lengths * area * em.p.extrusion_multiplier
+    em.volume += float(melt.sum())
+    em.max_flow = max(em.max_flow, float(np.max(area * speed * em.p.extrusion_multiplier)))
+    starts = firsts - np.arange(len(paths))
+    role = np.fromiter((ROLE_INDEX[p.role] for p in paths), dtype=np.int64, count=len(paths))
+    laid = np.bincount(role, np.add.reduceat(lengths, starts), minlength=len(ROLES))
+    for r, mm in zip(ROLES, laid.tolist(), strict=True):
+        em.length_mm[r] += mm
+    targets = np.delete(points, firsts, axis=0)
+    return LayerMoves(targets, melt / em.fil_area, np.asarray(speed, dtype=float), starts, role)
+
+
 def _old_layer(program: ProgramWriter, layer: LayerPaths) -> None:
     w, em, p = program.w, program.em, program.material.printing
     z = float(layer.top_z_mm)
@@ -163,7 +189,7 @@ def _old_layer(program: ProgramWriter, layer: LayerPaths) -> None:
     w.comment(f"Z:{z:.4f} HEIGHT:{layer.height_mm:.4f}")
     w.move_z(z, Z_SPEED_MM_S)
     if layer.paths:
-        moves = em.moves(layer.paths, layer.height_mm, speed)
+        moves = _old_moves(em, layer.paths, layer.height_mm, speed)
         _old_write_layer_paths(em, layer, moves, z, program.settings.z_hop_mm)
     program.layers += 1
     program.top_z_mm = z

@@ -10,7 +10,8 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from itertools import pairwise
+from operator import attrgetter
+from typing import Generic, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -38,6 +39,7 @@ __all__ = [
     "RETRACT_MIN_MM",
 ]
 
+T = TypeVar("T")
 #: Position of each role in :data:`ROLES`.
 ROLE_INDEX = {r: i for i, r in enumerate(ROLES)}
 #: Z moves (mm/s). assumption: a lead-screw Z axis is slow; 5 mm/s suits most.
@@ -77,13 +79,15 @@ class LayerMoves:
     """Every extruding move of a layer's paths, in order (:meth:`_Emitter.moves`).
 
     xy (n, 2) : each move's target (mm). e_mm (n,) : its filament (mm). speed_mm_s (n,) : its
-    speed. starts (paths,) : the index of each path's first move.
+    speed. starts (paths,) : the index of each path's first move. roles (paths,) : each
+    path's role, its index in ROLES.
     """
 
     xy: NDArray[np.float64]
     e_mm: NDArray[np.float64]
     speed_mm_s: NDArray[np.float64]
     starts: NDArray[np.int64]
+    roles: NDArray[np.int64]
 
     def of_path(self, k: int) -> slice:
         """The moves of path ``k``."""
@@ -91,17 +95,47 @@ class LayerMoves:
         return slice(int(self.starts[k]), stop)
 
 
-def _route_mm(points: list[list[float]]) -> float:
-    """Length of a travel route given as plain [x, y] points (mm)."""
-    if len(points) == 2:  # nearly every route
-        return math.dist(points[0], points[1])
-    return sum(math.dist(a, b) for a, b in pairwise(points))
+_POINTS, _WIDTHS, _ROLE = attrgetter("points"), attrgetter("widths"), attrgetter("role")
 
 
 def prime_line_mm(settings: SliceSettings) -> NDArray[np.float64]:
     """(2, 2) start and end of the prime line: along Y at the bed's left margin."""
     m = settings.bed_margin_mm
     return np.array([[m, m], [m, m + settings.prime_length_mm]])
+
+
+class _LastTwo(Generic[T]):
+    """The last two results of a computation on a layer's paths, found again by the identity
+    of the objects it took (kept alive here, so that no other object takes their id) and the
+    values: the pipeline gives a layer that repeats an earlier one (a prism's every second
+    layer) the very same tuples."""
+
+    def __init__(self) -> None:
+        self._items: list[tuple[tuple[object, ...], tuple[object, ...], T]] = []
+
+    def find(self, objects: tuple[object, ...], values: tuple[object, ...]) -> T | None:
+        key = (*map(id, objects), *values)
+        for k, _, result in self._items:
+            if k == key:
+                return result
+        return None
+
+    def keep(self, objects: tuple[object, ...], values: tuple[object, ...], result: T) -> None:
+        self._items = [*self._items[-1:], ((*map(id, objects), *values), objects, result)]
+
+
+@dataclass(frozen=True)
+class _TravelPlan:
+    """The travels of a layer's paths apart from their height (:meth:`_Emitter.travels`):
+    each route's length (mm), whether it retracts or is lifted, its plain legs (count and
+    points), and the ``;TYPE:`` lines by path."""
+
+    length: NDArray[np.float64]
+    retract: NDArray[np.bool_]
+    lift: NDArray[np.bool_]
+    legs: NDArray[np.int64]
+    legs_xy: NDArray[np.float64]
+    after: dict[int, str]
 
 
 class _Emitter:
@@ -117,34 +151,53 @@ class _Emitter:
         self.length_mm: dict[str, float] = {r: 0.0 for r in ROLES}
         self.travel_mm = 0.0
         self.z_max = printer.build_z_mm
+        self._moves: _LastTwo[tuple[LayerMoves, float, float, list[float]]] = _LastTwo()
+        self._plans: _LastTwo[_TravelPlan] = _LastTwo()
 
     def moves(
         self, paths: Sequence[ExtrusionPath], height_mm: float, nominal_mm_s: float
     ) -> LayerMoves:
         """Every move of ``paths`` (at least one), computed for the whole layer at once; adds
         the melt to ``volume`` and the paths to ``length_mm``."""
-        widths = np.concatenate([p.widths for p in paths])
+        found = self._moves.find((paths,), (height_mm, nominal_mm_s))
+        if found is None:
+            found = self._reckon(paths, height_mm, nominal_mm_s)
+            self._moves.keep((paths,), (height_mm, nominal_mm_s), found)
+        moves, melt_mm3, flow_mm3_s, laid = found
+        self.volume += melt_mm3
+        self.max_flow = max(self.max_flow, flow_mm3_s)
+        for r, mm in zip(ROLES, laid, strict=True):
+            self.length_mm[r] += mm
+        return moves
+
+    def _reckon(
+        self, paths: Sequence[ExtrusionPath], height_mm: float, nominal_mm_s: float
+    ) -> tuple[LayerMoves, float, float, list[float]]:
+        """:meth:`moves`, their melt (mm^3), highest flow (mm^3/s) and length per role."""
+        widths = np.concatenate(list(map(_WIDTHS, paths)))
         # The whole layer's points at once (per path, numpy's overhead would outweigh the work):
         # a path's first point is where the travel ends, each other a move's target.
-        points = np.concatenate([p.points for p in paths])
-        counts = np.fromiter((len(p.points) for p in paths), dtype=np.int64, count=len(paths))
+        each = list(map(_POINTS, paths))
+        points = np.concatenate(each)
+        counts = np.fromiter(map(len, each), dtype=np.int64, count=len(paths))
         firsts = np.cumsum(counts) - counts
-        step = np.diff(points, axis=0)
-        lengths = np.delete(np.hypot(step[:, 0], step[:, 1]), firsts[1:] - 1)
+        target = np.ones(len(points), dtype=bool)
+        target[firsts] = False
+        step = np.diff(points, axis=0)[target[1:]]
+        lengths = np.hypot(step[:, 0], step[:, 1])
         area = bead_area_mm2(widths, height_mm)
         speed = limited_speed_mm_s(area, nominal_mm_s, self.p, self.fil_d)
         melt = lengths * area * self.p.extrusion_multiplier
-        self.volume += float(melt.sum())
-        self.max_flow = max(
-            self.max_flow, float(np.max(area * speed * self.p.extrusion_multiplier))
-        )
+        flow = float(np.max(area * speed * self.p.extrusion_multiplier))
         starts = firsts - np.arange(len(paths))
-        role = np.fromiter((ROLE_INDEX[p.role] for p in paths), dtype=np.int64, count=len(paths))
+        role = np.fromiter(
+            map(ROLE_INDEX.__getitem__, map(_ROLE, paths)), dtype=np.int64, count=len(paths)
+        )
         laid = np.bincount(role, np.add.reduceat(lengths, starts), minlength=len(ROLES))
-        for r, mm in zip(ROLES, laid.tolist(), strict=True):
-            self.length_mm[r] += mm
-        targets = np.delete(points, firsts, axis=0)
-        return LayerMoves(targets, melt / self.fil_area, np.asarray(speed, dtype=float), starts)
+        moves = LayerMoves(
+            points[target], melt / self.fil_area, np.asarray(speed, dtype=float), starts, role
+        )
+        return moves, float(melt.sum()), flow, laid.tolist()
 
     def path(self, path: ExtrusionPath, height_mm: float, nominal_mm_s: float) -> float:
         area = bead_area_mm2(path.widths, height_mm)
@@ -162,14 +215,15 @@ class _Emitter:
     def travels(
         self,
         lp: LayerPaths,
+        roles: NDArray[np.int64],
         z: float,
         hop_mm: float,
         role: str | None,
         before: Mapping[int, str],
         level: float | None = None,
     ) -> Travels:
-        """How the writer reaches each path of ``lp`` at height ``z``; adds the routes to
-        ``travel_mm``.
+        """How the writer reaches each path of ``lp`` (of roles ``roles``, indices in ROLES)
+        at height ``z``; adds the routes to ``travel_mm``.
 
         A travel shorter than 1e-6 mm writes nothing; one of at least :data:`RETRACT_MIN_MM`
         pulls the filament back when the material retracts; a hop (``lp.hops``) is lifted by
@@ -178,57 +232,60 @@ class _Emitter:
         path's own when None) changes; ``before[k]`` before path ``k``'s travel. level : the
         layer's height, when the first travel moves Z there first (mm).
         """
-        routes = lp.travels
-        counts = np.fromiter(map(len, routes), dtype=np.int64, count=len(routes))
-        points = np.concatenate(routes)
-        ends = np.cumsum(counts)
-        step = points[ends - 1] - points[ends - counts]
-        # as math.dist (np.hypot may differ in the last bit, and the length decides what is
-        # written); a route of more points sums its legs
-        length = np.fromiter(
-            map(math.hypot, step[:, 0].tolist(), step[:, 1].tolist()),
-            dtype=float,
-            count=len(routes),
-        )
-        for k in np.flatnonzero(counts != 2).tolist():
-            length[k] = _route_mm(routes[k].tolist())
-        self.travel_mm = float(np.cumsum(np.concatenate(([self.travel_mm], length)))[-1])
-        moving = length >= 1e-6
-        retract = moving & (length >= RETRACT_MIN_MM) & (self.p.retract_length_mm > 0)
-        lift = moving & np.asarray(lp.hops, dtype=bool) & (hop_mm > 0)
-        plain = moving & ~retract & ~lift
+        plan = self._plans.find((lp.travels, lp.hops, roles), (hop_mm, role))
+        if plan is None:
+            plan = self._plan(lp, roles, hop_mm, role)
+            self._plans.keep((lp.travels, lp.hops, roles), (hop_mm, role), plan)
+        self.travel_mm = float(np.cumsum(np.concatenate(([self.travel_mm], plan.length)))[-1])
         up = (min(z + hop_mm, self.z_max), z)  # stay in the build volume
         pulled = (self.p.retract_length_mm, self.p.retract_speed_mm_s)
         special = {
             k: Route(
-                routes[k][1:].tolist(), up if lift[k] else None, pulled if retract[k] else None
+                lp.travels[k][1:].tolist(),
+                up if plan.lift[k] else None,
+                pulled if plan.retract[k] else None,
             )
-            for k in np.flatnonzero(retract | lift).tolist()
+            for k in np.flatnonzero(plan.retract | plan.lift).tolist()
         }
+        legs, legs_xy = plan.legs, plan.legs_xy
         if level is not None:  # a layer's first travel: down to it first
-            plain[0] = False
-            first = special.get(0, Route(routes[0][1:].tolist() if moving[0] else []))
+            moving = plan.length[0] >= 1e-6
+            first = special.get(0, Route(lp.travels[0][1:].tolist() if moving else []))
             special[0] = Route(first.legs, first.lift, first.retract, level)
-        legs = np.where(plain, counts - 1, 0)
+            legs, legs_xy = np.concatenate(([0], legs[1:])), legs_xy[legs[0] :]
+        return Travels(
+            legs, legs_xy, self.p.travel_speed_mm_s, Z_SPEED_MM_S, special, before, plan.after
+        )
+
+    def _plan(
+        self, lp: LayerPaths, roles: NDArray[np.int64], hop_mm: float, role: str | None
+    ) -> _TravelPlan:
+        """What of :meth:`travels` does not depend on the height."""
+        routes = lp.travels
+        counts = np.fromiter(map(len, routes), dtype=np.int64, count=len(routes))
+        points = np.concatenate(routes)
+        ends = np.cumsum(counts)
+        # Each leg as math.dist has it (np.hypot may differ in the last bit, and the length
+        # decides what is written), a route of more legs their sum as Python adds them.
+        step = np.diff(points, axis=0)
+        leg = list(map(math.hypot, step[:, 0].tolist(), step[:, 1].tolist()))
+        length = np.array(leg + [0.0])[ends - 2]
+        for k in np.flatnonzero(counts != 2).tolist():
+            length[k] = sum(leg[ends[k] - counts[k] : ends[k] - 1])
+        moving = length >= 1e-6
+        retract = moving & (length >= RETRACT_MIN_MM) & (self.p.retract_length_mm > 0)
+        lift = moving & np.asarray(lp.hops, dtype=bool) & (hop_mm > 0)
+        plain = moving & ~retract & ~lift
         taken = np.repeat(plain, counts)
         taken[ends - counts] = False  # a route's start is where the nozzle is
         if role:
             changes, names = [0], [role]
         else:
-            index = np.fromiter(
-                (ROLE_INDEX[p.role] for p in lp.paths), dtype=np.int64, count=len(lp.paths)
-            )
-            changes = np.flatnonzero(np.diff(index, prepend=-1)).tolist()
-            names = [ROLES[i] for i in index[changes].tolist()]
-        return Travels(
-            legs,
-            points[taken],
-            self.p.travel_speed_mm_s,
-            Z_SPEED_MM_S,
-            special,
-            before,
-            {k: f";TYPE:{name}" for k, name in zip(changes, names, strict=True)},
-        )
+            changes = np.flatnonzero(np.diff(roles, prepend=-1)).tolist()
+            names = [ROLES[i] for i in roles[changes].tolist()]
+        after = {k: f";TYPE:{name}" for k, name in zip(changes, names, strict=True)}
+        legs = np.where(plain, counts - 1, 0)
+        return _TravelPlan(length, retract, lift, legs, points[taken], after)
 
 
 def write_layer_paths(
@@ -245,7 +302,7 @@ def write_layer_paths(
     role : one ``;TYPE:`` for all the paths (a purge tower), or each path's own (None).
     before : {k: line} written before path ``k``'s travel (a preheat).
     """
-    travels = em.travels(lp, z, hop_mm, role, before or {})
+    travels = em.travels(lp, moves.roles, z, hop_mm, role, before or {})
     em.w.extrude_paths(moves.xy, moves.e_mm, moves.speed_mm_s, moves.starts, travels)
 
 
@@ -367,7 +424,9 @@ class ProgramWriter:
         head = f";LAYER:{layer.index}\n;Z:{z:.4f} HEIGHT:{layer.height_mm:.4f}"
         if layer.paths:
             moves = em.moves(layer.paths, layer.height_mm, speed)
-            travels = em.travels(layer, z, self.settings.z_hop_mm, None, {0: head}, level=z)
+            travels = em.travels(
+                layer, moves.roles, z, self.settings.z_hop_mm, None, {0: head}, level=z
+            )
             self._pending.append((moves, travels))
             self._pending_moves += len(moves.e_mm)
             if self._pending_moves >= BATCH_MOVES:
