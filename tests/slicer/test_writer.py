@@ -2,13 +2,21 @@
 
 from __future__ import annotations
 
+import math
+from itertools import pairwise
+
 import numpy as np
 import pytest
 import trimesh
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ipmcfab.slicer.writer import GcodeWriter
+from ipmcfab.slicer.paths import ROLES, ExtrusionPath, LayerPaths
+from ipmcfab.slicer.program import _Emitter
+from ipmcfab.slicer.settings import SliceSettings
+from ipmcfab.slicer.writer import GcodeWriter, Travels
+from ipmcfab.specs.materials import Material, load_material
+from ipmcfab.specs.printer import Printer, load_printer
 
 
 def test_relative_extrusion_lines_are_exact() -> None:
@@ -92,79 +100,282 @@ MOVE = st.tuples(
 )
 
 
-def extrude_one_by_one(
-    w: GcodeWriter, xs: list[float], ys: list[float], es: list[float], vs: list[float]
-) -> None:
-    """The writer's E and F rule written out move by move in plain floats, as the writer did
-    before it reckoned whole layers (the oracle of the array form): the running total in
-    file order, each E the rounded total less the rounded total before it (M83) or the total
-    (M82), F where it changes."""
-    target, written, feed = w._target_e, w._written_e, w._feed
-    for x, y, de, v in zip(xs, ys, es, vs, strict=True):
-        target += de
-        total = round(target, 5)
-        value = (round(total - written, 5) if w._relative else total) or 0.0
-        written = total
-        f = round(v * 60.0, 3)
-        line = f"G1 X{x:.3f} Y{y:.3f} E{value:.5f}"
-        if f != feed:
-            feed, line = f, f"{line} F{f:.3f}"
-        w._lines.append(line)
-    w._target_e, w._written_e, w._feed = target, written, feed
+class Oracle:
+    """The writer's rules written out line by line in plain floats, as the writer did before
+    it wrote whole layers at once: the running E total in file order, each E the rounded
+    total less the rounded total before it (M83) or the total (M82), a retraction's E the
+    same; F (mm/min, rounded to 3 decimals) on any line where the feed changes; Z only
+    where it changes."""
+
+    def __init__(self, relative: bool, target: float, written: float, feed: float | None,
+                 z: float | None) -> None:  # fmt: skip
+        self.relative, self.target, self.written, self.feed, self.z = (
+            relative, target, written, feed, z,
+        )  # fmt: skip
+        self.lines: list[str] = []
+
+    def _f(self, speed_mm_s: float) -> str:
+        f = round(speed_mm_s * 60.0, 3)
+        if f == self.feed:
+            return ""
+        self.feed = f
+        return f" F{f:.3f}"
+
+    def g0(self, x: float, y: float, speed_mm_s: float) -> None:
+        self.lines.append(f"G0 X{x:.3f} Y{y:.3f}{self._f(speed_mm_s)}")
+
+    def g0_z(self, z: float, speed_mm_s: float) -> None:
+        if round(z, 3) != self.z:
+            self.z = round(z, 3)
+            self.lines.append(f"G0 Z{self.z:.3f}{self._f(speed_mm_s)}")
+
+    def e_only(self, e: float, speed_mm_s: float) -> None:
+        self.target += e
+        total = round(self.target, 5)
+        value = total - self.written if self.relative else total
+        self.written = total
+        self.lines.append(f"G1 E{value:.5f}{self._f(speed_mm_s)}")
+
+    def g1(self, x: float, y: float, e: float, speed_mm_s: float) -> None:
+        self.target += e
+        total = round(self.target, 5)
+        value = (round(total - self.written, 5) if self.relative else total) or 0.0
+        self.written = total
+        self.lines.append(f"G1 X{x:.3f} Y{y:.3f} E{value:.5f}{self._f(speed_mm_s)}")
+
+
+def oracle_of(w: GcodeWriter) -> Oracle:
+    return Oracle(w._relative, w._target_e, w._written_e, w._feed, w._z)
 
 
 @given(
     st.lists(st.lists(MOVE, min_size=1, max_size=6), min_size=1, max_size=12),
     st.booleans(),
     st.floats(0, 500),
+    st.sampled_from([10.0, 60.0]),
 )
 def test_paths_at_once_write_what_path_by_path_writes(
-    paths: list[list[tuple[float, float, float, float]]], relative: bool, start_e: float
+    paths: list[list[tuple[float, float, float, float]]],
+    relative: bool,
+    start_e: float,
+    travel_mm_s: float,
 ) -> None:
-    """extrude_paths (a layer's moves reckoned at once) against the rule move by move, with a
-    travel between paths, from an extruder that has already pushed ``start_e``."""
-    one, many = GcodeWriter(relative_e=relative), GcodeWriter(relative_e=relative)
-    extrude_one_by_one(one, [0.0], [0.0], [start_e], [10.0])
+    """extrude_paths (a layer's moves reckoned at once, a plain travel of one leg before each
+    path but the first) against the rule move by move, from an extruder that has already
+    pushed ``start_e``; at 10 mm/s the travel often needs no F of its own."""
+    many = GcodeWriter(relative_e=relative)
     many.extrude([[0, 0]], [start_e], [10])
+    one = Oracle(relative, 0.0, 0.0, None, None)
+    one.g1(0.0, 0.0, start_e, 10.0)
     for k, path in enumerate(paths):
         if k:
-            one.travel(k, k, 60.0)
-        xs, ys, es, vs = (list(c) for c in zip(*path, strict=True))
-        extrude_one_by_one(one, xs, ys, es, vs)
+            one.g0(k, k, travel_mm_s)
+        for x, y, e, v in path:
+            one.g1(x, y, e, v)
     moves = [m for path in paths for m in path]
-    starts = np.cumsum([0] + [len(p) for p in paths[:-1]]).tolist()
+    starts = np.cumsum([0] + [len(p) for p in paths[:-1]])
     arr = np.array(moves, dtype=float).reshape(-1, 4)
-    many.extrude_paths(arr[:, :2], arr[:, 2], arr[:, 3], starts, lambda k: many.travel(k, k, 60.0))
-    assert many.text() == one.text()
-    assert many.filament_mm == one.filament_mm
+    legs = np.array([0] + [1] * (len(paths) - 1))
+    to = np.array([[k, k] for k in range(1, len(paths))], dtype=float).reshape(-1, 2)
+    many.extrude_paths(arr[:, :2], arr[:, 2], arr[:, 3], starts, Travels(legs, to, travel_mm_s))
+    assert many.text() == "\n".join(one.lines) + "\n"
+    assert many.filament_mm == one.written
     # the state carries on alike
-    extrude_one_by_one(one, [1.0], [1.0], [0.01], [10.0])
     many.extrude([[1, 1]], [0.01], [10])
-    assert many.text() == one.text()
+    one.g1(1.0, 1.0, 0.01, 10.0)
+    assert many.text() == "\n".join(one.lines) + "\n"
+
+
+def test_no_travel_writes_nothing_and_keeps_the_feed() -> None:
+    w = GcodeWriter()
+    pts = np.array([[1.0, 1.0], [2.0, 1.0], [3.0, 1.0]])
+    legs = np.array([0, 0, 1])
+    w.extrude_paths(pts, np.full(3, 0.1), np.array([10.0, 10.0, 10.0]), [0, 1, 2],
+                    Travels(legs, np.array([[5.0, 5.0]]), 10.0, after={1: ";TYPE:x"}))  # fmt: skip
+    assert w.text().splitlines() == [
+        "G1 X1.000 Y1.000 E0.10000 F600.000",
+        ";TYPE:x",
+        "G1 X2.000 Y1.000 E0.10000",
+        "G0 X5.000 Y5.000",
+        "G1 X3.000 Y1.000 E0.10000",
+    ]
+
+
+def synthetic_layer(
+    index: int, z: float, data: st.DataObject, start: tuple[float, float]
+) -> LayerPaths:
+    """A layer of a few paths of random roles, reached by routes of one to three legs (or
+    none: a path that starts where the last ended), some lifted."""
+    n = data.draw(st.integers(1, 5))
+    coord = st.floats(1.0, 150.0)
+    paths, travels, hops = [], [], []
+    at = start
+    for _ in range(n):
+        role = data.draw(st.sampled_from(ROLES))
+        size = data.draw(st.integers(2, 5))
+        pts = np.array([[data.draw(coord), data.draw(coord)] for _ in range(size)])
+        kind = data.draw(st.sampled_from(["here", "leg", "legs", "short"]))
+        if kind == "here":  # a travel of no length
+            pts[0] = at
+            route = np.array([at, at])
+        elif kind == "short":  # under the retraction threshold
+            pts[0] = (at[0] + 0.5, at[1])
+            route = np.array([at, pts[0]])
+        else:
+            via = [[data.draw(coord), data.draw(coord)] for _ in range(2 if kind == "legs" else 0)]
+            route = np.array([at, *via, pts[0]])
+        widths = np.array([data.draw(st.floats(0.3, 0.6)) for _ in range(size - 1)])
+        paths.append(ExtrusionPath(pts, widths, role))
+        travels.append(route)
+        hops.append(data.draw(st.booleans()))
+        at = (float(pts[-1, 0]), float(pts[-1, 1]))
+    return LayerPaths(index, z, 0.2, tuple(paths), tuple(travels), tuple(hops))
+
+
+def write_by_oracle(
+    layers: list[LayerPaths],
+    material: Material,
+    printer: Printer,
+    settings: SliceSettings,
+) -> tuple[str, float, float]:
+    """The layers' lines (from the first ``;LAYER:`` to the end's lift) written travel by
+    travel and move by move, the filament the file pushes and the travel length."""
+    from ipmcfab.slicer.program import RETRACT_MIN_MM, Z_SPEED_MM_S, ProgramWriter
+
+    first = layers[0]
+    program = ProgramWriter("o", material, printer, settings, (first.top_z_mm, first.height_mm))
+    moves_of = _Emitter(GcodeWriter(), material, printer)  # the moves, not their writing
+    o = oracle_of(program.w)
+    p = material.printing
+    travel_mm = 0.0
+    for i, lp in enumerate(layers):
+        z = lp.top_z_mm
+        o.lines += [f";LAYER:{i}", f";Z:{z:.4f} HEIGHT:{lp.height_mm:.4f}"]
+        o.g0_z(z, Z_SPEED_MM_S)
+        if not lp.paths:
+            continue
+        speed = p.first_layer_speed_mm_s if i == 0 else p.print_speed_mm_s
+        moves = moves_of.moves(lp.paths, lp.height_mm, speed)
+        role = ""
+        for k, (path, route, hop) in enumerate(zip(lp.paths, lp.travels, lp.hops, strict=True)):
+            pts = route.tolist()
+            length = sum(math.dist(a, b) for a, b in pairwise(pts))
+            travel_mm += length
+            if length >= 1e-6:
+                pull = p.retract_length_mm > 0 and length >= RETRACT_MIN_MM
+                lift = hop and settings.z_hop_mm > 0
+                if pull:
+                    o.e_only(-p.retract_length_mm, p.retract_speed_mm_s)
+                if lift:
+                    o.g0_z(min(z + settings.z_hop_mm, printer.build_z_mm), Z_SPEED_MM_S)
+                for x, y in pts[1:]:
+                    o.g0(x, y, p.travel_speed_mm_s)
+                if lift:
+                    o.g0_z(z, Z_SPEED_MM_S)
+                if pull:
+                    o.e_only(p.retract_length_mm, p.retract_speed_mm_s)
+            if path.role != role:
+                role = path.role
+                o.lines.append(f";TYPE:{role}")
+            mine = moves.of_path(k)
+            for (x, y), e, v in zip(moves.xy[mine].tolist(), moves.e_mm[mine].tolist(),
+                                    moves.speed_mm_s[mine].tolist(), strict=True):  # fmt: skip
+                o.g1(x, y, e, v)
+    o.lines.append(";TYPE:end")
+    o.g0_z(min(layers[-1].top_z_mm + 10.0, printer.build_z_mm), Z_SPEED_MM_S)
+    return "\n".join(o.lines), o.written, travel_mm
+
+
+def layers_part(text: str) -> str:
+    """The lines from the first ``;LAYER:`` to the end's lift."""
+    lines = text.splitlines()
+    a = lines.index(";LAYER:0")
+    b = lines.index(";TYPE:end")
+    return "\n".join(lines[a : b + 2])
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.data(),
+    st.booleans(),
+    st.sampled_from([0.0, 0.8]),
+    st.sampled_from([0.0, 0.4]),
+    st.booleans(),
+    st.sampled_from([1, 7, 50_000]),
+)
+def test_layers_written_in_bulk_are_the_layers_written_line_by_line(
+    data: st.DataObject,
+    relative_e: bool,
+    retract_mm: float,
+    z_hop_mm: float,
+    travel_as_print: bool,
+    batch: int,
+) -> None:
+    """ProgramWriter (layers in batches, travels and moves formatted at once) against the
+    oracle, on random layers: travels of no length, short ones, routes of several legs,
+    lifted ones, retractions, a layer with no path, a travel speed equal to the print speed
+    (then no travel writes F after the first), batches of a few moves or of everything."""
+    from ipmcfab.slicer import program
+
+    material = load_material("xr-resin")
+    p = material.printing
+    update = {"retract_length_mm": retract_mm, "retract_speed_mm_s": 20.0}
+    if travel_as_print:
+        update["travel_speed_mm_s"] = p.print_speed_mm_s
+    material = material.model_copy(update={"printing": p.model_copy(update=update)})
+    printer = load_printer("ipmc-printer")
+    chosen = SliceSettings(layer_height_mm=0.2, relative_e=relative_e, z_hop_mm=z_hop_mm)
+    layers: list[LayerPaths] = []
+    at = (5.0, 45.0)  # the prime line's end
+    for i in range(data.draw(st.integers(1, 4))):
+        z = 0.2 * (i + 1)
+        if i and data.draw(st.booleans()):
+            layers.append(LayerPaths(i, z, 0.2, (), (), ()))  # nothing to print
+            continue
+        lp = synthetic_layer(i, z, data, at)
+        layers.append(lp)
+        at = (float(lp.paths[-1].end[0]), float(lp.paths[-1].end[1]))
+    expected, filament, travel = write_by_oracle(layers, material, printer, chosen)
+    saved = program.BATCH_MOVES
+    program.BATCH_MOVES = batch
+    try:
+        pw = program.ProgramWriter("o", material, printer, chosen, (0.2, 0.2))
+        for lp in layers:
+            pw.layer(lp)
+        out = pw.finish()
+    finally:
+        program.BATCH_MOVES = saved
+    assert layers_part(out.gcode) == expected
+    assert out.filament_mm == filament
+    assert out.travel_mm == travel
 
 
 @pytest.mark.parametrize(
-    ("retract_mm", "relative_e", "z_hop_mm"),
-    [(0.0, True, 0.0), (0.8, True, 0.0), (0.8, False, 0.4), (0.0, False, 0.4)],
+    ("retract_mm", "relative_e", "z_hop_mm", "travel_as_print"),
+    [
+        (0.0, True, 0.0, False),
+        (0.8, True, 0.0, False),
+        (0.8, False, 0.4, False),
+        (0.0, False, 0.4, False),
+        (0.0, True, 0.0, True),
+    ],
 )
-def test_a_layer_written_at_once_is_the_layer_written_path_by_path(
-    retract_mm: float, relative_e: bool, z_hop_mm: float
+def test_a_sliced_part_is_written_as_the_oracle_writes_it(
+    retract_mm: float, relative_e: bool, z_hop_mm: float, travel_as_print: bool
 ) -> None:
-    """ProgramWriter.layer (moves reckoned in blocks between retractions) against a loop that
-    travels and extrudes one path at a time, on a part with holes and islands (so there are
-    long travels that retract, and lifted ones)."""
-    from ipmcfab.slicer import SliceSettings, slice_part
-    from ipmcfab.slicer.program import Z_SPEED_MM_S, ProgramWriter
-    from ipmcfab.specs.materials import load_material
-    from ipmcfab.specs.printer import load_printer
+    """A sliced part with holes (travel routed around them: routes of several legs) and
+    islands (long travels that retract, and lifted ones) against the oracle; and with the
+    travel as fast as the print, where a travel after a move at the print speed has no F."""
+    from ipmcfab.slicer import slice_part
 
     material = load_material("xr-resin")
-    printing = material.printing.model_copy(
-        update={"retract_length_mm": retract_mm, "retract_speed_mm_s": 20.0}
-    )
+    update = {"retract_length_mm": retract_mm, "retract_speed_mm_s": 20.0}
+    if travel_as_print:
+        update["travel_speed_mm_s"] = material.printing.print_speed_mm_s
+    printing = material.printing.model_copy(update=update)
     material = material.model_copy(update={"printing": printing})
     printer = load_printer("ipmc-printer")
-    settings = SliceSettings(layer_height_mm=0.2, relative_e=relative_e, z_hop_mm=z_hop_mm)
+    chosen = SliceSettings(layer_height_mm=0.2, relative_e=relative_e, z_hop_mm=z_hop_mm)
     plate = trimesh.creation.box([24.0, 10.0, 1.0])
     posts = [trimesh.creation.cylinder(radius=1.2, height=1.0) for _ in range(3)]
     for x, post in zip((-9.0, 0.0, 9.0), posts, strict=True):
@@ -175,34 +386,15 @@ def test_a_layer_written_at_once_is_the_layer_written_path_by_path(
     part = trimesh.boolean.difference(
         [trimesh.boolean.union([plate, *posts], engine="manifold"), *holes], engine="manifold"
     )
-    result = slice_part(part, material, printer, settings)
-    first = (float(result.layers[0].top_z_mm), float(result.layers[0].height_mm))
-    reference = ProgramWriter("mesh", material, printer, settings, first)
-    p = material.printing
-    for layer in result.layers:
-        z = float(layer.top_z_mm)
-        w, em = reference.w, reference.em
-        w.comment(f"LAYER:{layer.index}")
-        w.comment(f"Z:{z:.4f} HEIGHT:{layer.height_mm:.4f}")
-        w.move_z(z, Z_SPEED_MM_S)
-        speed = p.first_layer_speed_mm_s if layer.index == 0 else p.print_speed_mm_s
-        role = ""
-        moves = em.moves(layer.paths, layer.height_mm, speed)
-        for k, (path, route, hop) in enumerate(
-            zip(layer.paths, layer.travels, layer.hops, strict=True)
-        ):
-            em.travel(route.tolist(), hop, z, settings.z_hop_mm)
-            if path.role != role:
-                role = path.role
-                w.comment(f"TYPE:{role}")
-            mine = moves.of_path(k)
-            w.extrude(moves.xy[mine], moves.e_mm[mine], moves.speed_mm_s[mine])
-        reference.layers += 1
-        reference.top_z_mm = z
-    expected = reference.finish(result.left_out).gcode
-    assert result.gcode == expected
-    # the cases asked for are exercised: E-only moves (retractions), more Z moves than layers
+    result = slice_part(part, material, printer, chosen)
+    expected, filament, _ = write_by_oracle(list(result.layers), material, printer, chosen)
+    assert layers_part(result.gcode) == expected
+    # the cases asked for are exercised: E-only moves (retractions), more Z moves than
+    # layers (lifts), routes of several legs
     lines = expected.splitlines()
     assert any(line.startswith("G1 E") for line in lines) == (retract_mm > 0)
     z_moves = sum(line.startswith("G0 Z") for line in lines)
     assert (z_moves > len(result.layers) + 1) == (z_hop_mm > 0)
+    assert any(len(t) > 2 for lp in result.layers for t in lp.travels)
+    bare = [b for a, b in pairwise(lines) if a.startswith("G1 X") and b.startswith("G0 X")]
+    assert any(" F" not in line for line in bare) == travel_as_print
