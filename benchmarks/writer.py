@@ -93,6 +93,14 @@ def _old_extrude_paths(
     w._target_e, w._written_e = float(target[-1]), float(total[-1])
 
 
+def _old_e_only(w: GcodeWriter, e_mm: float, speed_mm_s: float) -> None:
+    w._target_e += e_mm
+    total = round(w._target_e, 5)
+    value = total - w._written_e if w._relative else total
+    w._written_e = total
+    w._lines.append(f"G1 E{value:.5f}{w._f(speed_mm_s)}")
+
+
 def _old_route_mm(points: list[list[float]]) -> float:
     if len(points) == 2:
         return math.dist(points[0], points[1])
@@ -112,7 +120,7 @@ def _old_travel(
         return
     retracted = False
     if _old_retracts(em, length):
-        em.w.retract(em.p.retract_length_mm, em.p.retract_speed_mm_s)
+        _old_e_only(em.w, -em.p.retract_length_mm, em.p.retract_speed_mm_s)
         retracted = True
     if hop and hop_mm > 0:
         em.w.move_z(min(z + hop_mm, em.z_max), Z_SPEED_MM_S)
@@ -121,7 +129,7 @@ def _old_travel(
     if hop and hop_mm > 0:
         em.w.move_z(z, Z_SPEED_MM_S)
     if retracted:
-        em.w.unretract(em.p.retract_length_mm, em.p.retract_speed_mm_s)
+        _old_e_only(em.w, em.p.retract_length_mm, em.p.retract_speed_mm_s)
 
 
 def _old_write_layer_paths(

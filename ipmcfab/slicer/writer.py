@@ -118,8 +118,8 @@ class Route:
 
 @dataclass(frozen=True)
 class Travels:
-    """What :meth:`GcodeWriter.extrude_paths` writes before each path ``k`` of its block, in
-    this order: ``before[k]`` (a line), the travel, ``after[k]`` (a line), then the moves.
+    """What :meth:`GcodeWriter.extrude_paths` writes before each path ``k``, in this order:
+    ``before[k]`` (a line), the travel, ``after[k]`` (a line), then the moves.
 
     The travel is ``routes[k]`` when there is one (then ``legs[k]`` is 0), else a ``G0`` to
     each of the next ``legs[k]`` points of ``legs_xy`` (none: the nozzle is already there).
@@ -142,7 +142,7 @@ class Travels:
 
     @classmethod
     def joined(cls, parts: Sequence[Travels]) -> Travels:
-        """The travels of consecutive blocks as one (the speeds are the first's)."""
+        """The travels of consecutive runs of paths as one (the speeds are the first's)."""
         before: dict[int, str] = {}
         after: dict[int, str] = {}
         routes: dict[int, Route] = {}
@@ -245,21 +245,6 @@ class GcodeWriter:
             self.move_z(route.lift[1], z_speed_mm_s)
         if route.retract is not None:
             self._lines.append(f"G1 E{e[1]:.5f}{self._f(route.retract[1])}")
-
-    def _e_only(self, e_mm: float, speed_mm_s: float) -> None:
-        self._target_e += e_mm
-        total = round(self._target_e, 5)
-        value = total - self._written_e if self._relative else total
-        self._written_e = total
-        self._lines.append(f"G1 E{value:.5f}{self._f(speed_mm_s)}")
-
-    def retract(self, length_mm: float, speed_mm_s: float) -> None:
-        """Pull the filament back by ``length_mm`` (negative E, no motion)."""
-        self._e_only(-length_mm, speed_mm_s)
-
-    def unretract(self, length_mm: float, speed_mm_s: float) -> None:
-        """Push the filament forward again by ``length_mm``."""
-        self._e_only(length_mm, speed_mm_s)
 
     def extrude(self, xy: ArrayLike, e_mm: ArrayLike, speed_mm_s: ArrayLike) -> None:
         """Extruding moves to ``xy`` (n, 2), pushing ``e_mm`` (n,) at ``speed_mm_s`` (n,).

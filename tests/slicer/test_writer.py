@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 from ipmcfab.slicer.paths import ROLES, ExtrusionPath, LayerPaths
 from ipmcfab.slicer.program import _Emitter
 from ipmcfab.slicer.settings import SliceSettings
-from ipmcfab.slicer.writer import GcodeWriter, Travels
+from ipmcfab.slicer.writer import GcodeWriter, Route, Travels
 from ipmcfab.specs.materials import Material, load_material
 from ipmcfab.specs.printer import Printer, load_printer
 
@@ -27,7 +27,10 @@ def test_relative_extrusion_lines_are_exact() -> None:
     w.travel(10, 20.5, 60)
     w.extrude([[11, 20.5], [12.25, 21]], [0.123456, 0.1], [10, 10])
     w.extrude([[13, 21]], [0.05], [8])
-    w.retract(0.5, 20)
+    pull = Travels(
+        np.array([0]), np.zeros((0, 2)), 60, routes={0: Route([[20, 21]], None, (0.5, 20))}
+    )
+    w.extrude_paths(np.array([[21.0, 21.0]]), np.array([0.05]), np.array([8.0]), [0], pull)
     assert w.text().splitlines() == [
         "M83 ; relative E",
         "G92 E0",
@@ -37,6 +40,9 @@ def test_relative_extrusion_lines_are_exact() -> None:
         "G1 X12.250 Y21.000 E0.10000",
         "G1 X13.000 Y21.000 E0.05000 F480.000",
         "G1 E-0.50000 F1200.000",
+        "G0 X20.000 Y21.000 F3600.000",
+        "G1 E0.50000 F1200.000",
+        "G1 X21.000 Y21.000 E0.05000 F480.000",
     ]
 
 
@@ -184,6 +190,33 @@ def test_paths_at_once_write_what_path_by_path_writes(
     many.extrude([[1, 1]], [0.01], [10])
     one.g1(1.0, 1.0, 0.01, 10.0)
     assert many.text() == "\n".join(one.lines) + "\n"
+
+
+@given(
+    st.lists(
+        st.tuples(
+            st.floats(-2e4, 2e4) | NEAR_TIES.filter(lambda v: abs(v) < 2e4),
+            st.floats(-2e4, 2e4) | st.sampled_from([-0.0, -0.0004, 0.0005, 999.9995, -1e3]),
+            st.floats(-50, 2e3) | NEAR_TIES.filter(lambda v: abs(v) < 2e3),
+            st.floats(0.01, 500),
+        ),
+        min_size=1,
+        max_size=40,
+    ),
+    st.booleans(),
+)
+def test_numbers_are_written_as_python_writes_them(
+    moves: list[tuple[float, float, float, float]], relative: bool
+) -> None:
+    """The bulk formatting of X, Y, E and F against f-strings: signs (-0.000 included), ties,
+    whole parts of several digit groups, E totals in the thousands."""
+    w = GcodeWriter(relative_e=relative)
+    one = Oracle(relative, 0.0, 0.0, None, None)
+    arr = np.array(moves, dtype=float)
+    w.extrude(arr[:, :2], arr[:, 2], arr[:, 3])
+    for x, y, e, v in moves:
+        one.g1(x, y, e, v)
+    assert w.text() == "\n".join(one.lines) + "\n"
 
 
 def test_no_travel_writes_nothing_and_keeps_the_feed() -> None:
