@@ -267,11 +267,14 @@ class _Emitter:
         ends = np.cumsum(counts)
         # Each leg as math.dist has it (np.hypot may differ in the last bit, and the length
         # decides what is written), a route of more legs their sum as Python adds them.
-        step = np.diff(points, axis=0)
+        inside = np.ones(len(points) - 1, dtype=bool)
+        inside[ends[:-1] - 1] = False  # from one route's end to the next one's start
+        step = np.diff(points, axis=0)[inside]
         leg = list(map(math.hypot, step[:, 0].tolist(), step[:, 1].tolist()))
-        length = np.array(leg + [0.0])[ends - 2]
+        first = np.cumsum(counts - 1) - (counts - 1)  # each route's first leg
+        length = np.array([*leg, 0.0])[first]
         for k in np.flatnonzero(counts != 2).tolist():
-            length[k] = sum(leg[ends[k] - counts[k] : ends[k] - 1])
+            length[k] = sum(leg[first[k] : first[k] + counts[k] - 1])
         moving = length >= 1e-6
         retract = moving & (length >= RETRACT_MIN_MM) & (self.p.retract_length_mm > 0)
         lift = moving & np.asarray(lp.hops, dtype=bool) & (hop_mm > 0)
