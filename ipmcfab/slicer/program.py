@@ -39,7 +39,7 @@ __all__ = [
     "RETRACT_MIN_MM",
 ]
 
-T = TypeVar("T")
+T = TypeVar("T")  # what _LastTwo keeps
 #: Position of each role in :data:`ROLES`.
 ROLE_INDEX = {r: i for i, r in enumerate(ROLES)}
 #: Z moves (mm/s). assumption: a lead-screw Z axis is slow; 5 mm/s suits most.
@@ -365,8 +365,9 @@ def write_settings_comments(
 
 
 class ProgramWriter:
-    """Writes a program a layer at a time; the header, which states the layer count and what
-    was left out, is put in front when the program is finished.
+    """Writes a program layer by layer (formatted in batches of layers); the header, which
+    states the layer count and what was left out, is put in front when the program is
+    finished.
 
     first_layer : (top z, height) of the first layer (mm), where the prime line is laid.
     """
