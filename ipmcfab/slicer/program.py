@@ -127,12 +127,13 @@ class _LastTwo(Generic[T]):
 @dataclass(frozen=True)
 class _TravelPlan:
     """The travels of a layer's paths apart from their height (:meth:`_Emitter.travels`):
-    each route's length (mm), whether it retracts or is lifted, its plain legs (count and
-    points), and the ``;TYPE:`` lines by path."""
+    each route's length (mm), whether it retracts or is lifted (``special``: the paths where
+    either), its plain legs (count and points), and the ``;TYPE:`` lines by path."""
 
     length: NDArray[np.float64]
     retract: NDArray[np.bool_]
     lift: NDArray[np.bool_]
+    special: list[int]
     legs: NDArray[np.int64]
     legs_xy: NDArray[np.float64]
     after: dict[int, str]
@@ -245,7 +246,7 @@ class _Emitter:
                 up if plan.lift[k] else None,
                 pulled if plan.retract[k] else None,
             )
-            for k in np.flatnonzero(plan.retract | plan.lift).tolist()
+            for k in plan.special
         }
         legs, legs_xy = plan.legs, plan.legs_xy
         if level is not None:  # a layer's first travel: down to it first
@@ -277,18 +278,19 @@ class _Emitter:
             length[k] = sum(leg[first[k] : first[k] + counts[k] - 1])
         moving = length >= 1e-6
         retract = moving & (length >= RETRACT_MIN_MM) & (self.p.retract_length_mm > 0)
-        lift = moving & np.asarray(lp.hops, dtype=bool) & (hop_mm > 0)
+        lift = moving & np.fromiter(lp.hops, dtype=bool, count=len(lp.hops)) & (hop_mm > 0)
         plain = moving & ~retract & ~lift
         taken = np.repeat(plain, counts)
         taken[ends - counts] = False  # a route's start is where the nozzle is
         if role:
             changes, names = [0], [role]
         else:
-            changes = np.flatnonzero(np.diff(roles, prepend=-1)).tolist()
+            changes = [0, *(np.flatnonzero(roles[1:] != roles[:-1]) + 1).tolist()]
             names = [ROLES[i] for i in roles[changes].tolist()]
         after = {k: f";TYPE:{name}" for k, name in zip(changes, names, strict=True)}
         legs = np.where(plain, counts - 1, 0)
-        return _TravelPlan(length, retract, lift, legs, points[taken], after)
+        special = np.flatnonzero(retract | lift).tolist()
+        return _TravelPlan(length, retract, lift, special, legs, points[taken], after)
 
 
 def write_layer_paths(
