@@ -9,7 +9,8 @@ retractions all occur). The baseline is a copy, kept below, of the writer as it 
 path's travel written by a callback (route length, retraction, lift, one ``G0`` per leg,
 ``;TYPE:``) between the G1 lines of the layer formatted at once. Both run in this process,
 alternately, ``--runs`` times; medians and their ratio are printed, and both programs must be
-the same text (the script fails otherwise).
+the same text with the same statistics (filament, part volume, highest flow, length per role,
+travel), or the script fails.
 
 Run: ``.venv/bin/python benchmarks/writer.py [--runs 9]``.
 """
@@ -264,14 +265,17 @@ def write(
     layer: Callable[[ProgramWriter, LayerPaths], None],
 ) -> tuple[float, str]:
     """Seconds to write the program of ``layers`` with ``layer`` (start, layers and end:
-    the new writer writes its last batch of layers at the end), and the program's text."""
+    the new writer writes its last batch of layers at the end), and the program's text with
+    its statistics (filament, volume, flow, length per role, travel) after it."""
     first = (float(layers[0].top_z_mm), float(layers[0].height_mm))
     start = time.perf_counter()
     program = ProgramWriter("mesh", material, bench.PRINTER, settings, first)
     for lp in layers:
         layer(program, lp)
-    text = program.finish().gcode
-    return time.perf_counter() - start, text
+    out = program.finish()
+    took = time.perf_counter() - start
+    stats = (out.filament_mm, out.part_volume_mm3, out.max_flow_mm3_s, out.length_mm, out.travel_mm)
+    return took, out.gcode + repr(stats)
 
 
 def main() -> None:
@@ -290,14 +294,16 @@ def main() -> None:
             t_old, text_old = write(layers, material, settings, _old_layer)
             t_new, text_new = write(layers, material, settings, ProgramWriter.layer)
             if text_old != text_new:
-                raise SystemExit(f"{name}: the new writer's text differs from the old one's")
+                raise SystemExit(
+                    f"{name}: the new writer's text or statistics differ from the old's"
+                )
             old.append(t_old)
             new.append(t_new)
         a, b = statistics.median(old), statistics.median(new)
         paths = sum(len(lp.paths) for lp in layers)
         print(f"{name:22s} {len(layers):6d} {paths:7d} {text_new.count(chr(10)):8d} {a:7.3f}"
               f" {b:7.3f} {a / b:7.2f}")  # fmt: skip
-    print("texts identical: yes")
+    print("texts and statistics identical: yes")
 
 
 if __name__ == "__main__":

@@ -124,19 +124,12 @@ class _LastTwo(Generic[T]):
         self._items = [*self._items[-1:], ((*map(id, objects), *values), objects, result)]
 
 
-@dataclass(frozen=True)
-class _TravelPlan:
-    """The travels of a layer's paths apart from their height (:meth:`_Emitter.travels`):
-    each route's length (mm), whether it retracts or is lifted (``special``: the paths where
-    either), its plain legs (count and points), and the ``;TYPE:`` lines by path."""
-
-    length: NDArray[np.float64]
-    retract: NDArray[np.bool_]
-    lift: NDArray[np.bool_]
-    special: list[int]
-    legs: NDArray[np.int64]
-    legs_xy: NDArray[np.float64]
-    after: dict[int, str]
+#: A layer's paths as arrays: every point (mm), every segment's width (mm), each path's point
+#: count and role (its index in ROLES).
+_PathArrays = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64], NDArray[np.int64]]
+#: A layer's travels as arrays: every route's points (mm), each route's point count, length
+#: (mm) and whether it is lifted.
+_RouteArrays = tuple[NDArray[np.float64], NDArray[np.int64], NDArray[np.float64], NDArray[np.bool_]]
 
 
 class _Emitter:
@@ -152,53 +145,73 @@ class _Emitter:
         self.length_mm: dict[str, float] = {r: 0.0 for r in ROLES}
         self.travel_mm = 0.0
         self.z_max = printer.build_z_mm
-        self._moves: _LastTwo[tuple[LayerMoves, float, float, list[float]]] = _LastTwo()
-        self._plans: _LastTwo[_TravelPlan] = _LastTwo()
+        self._paths: _LastTwo[_PathArrays] = _LastTwo()
+        self._routes: _LastTwo[_RouteArrays] = _LastTwo()
+
+    def _path_arrays(self, paths: Sequence[ExtrusionPath]) -> _PathArrays:
+        """``paths`` as arrays (the per-path work, done once for a layer that repeats)."""
+        found = self._paths.find((paths,), ())
+        if found is None:
+            each = list(map(_POINTS, paths))
+            found = (
+                np.concatenate(each),
+                np.concatenate(list(map(_WIDTHS, paths))),
+                np.fromiter(map(len, each), dtype=np.int64, count=len(paths)),
+                np.fromiter(
+                    map(ROLE_INDEX.__getitem__, map(_ROLE, paths)),
+                    dtype=np.int64,
+                    count=len(paths),
+                ),
+            )
+            self._paths.keep((paths,), (), found)
+        return found
 
     def moves(
         self, paths: Sequence[ExtrusionPath], height_mm: float, nominal_mm_s: float
     ) -> LayerMoves:
-        """Every move of ``paths`` (at least one), computed for the whole layer at once; adds
-        the melt to ``volume`` and the paths to ``length_mm``."""
-        found = self._moves.find((paths,), (height_mm, nominal_mm_s))
-        if found is None:
-            found = self._reckon(paths, height_mm, nominal_mm_s)
-            self._moves.keep((paths,), (height_mm, nominal_mm_s), found)
-        moves, melt_mm3, flow_mm3_s, laid = found
-        self.volume += melt_mm3
-        self.max_flow = max(self.max_flow, flow_mm3_s)
-        for r, mm in zip(ROLES, laid, strict=True):
-            self.length_mm[r] += mm
-        return moves
+        """Every move of ``paths`` (at least one); adds the melt to ``volume`` and the paths
+        to ``length_mm``."""
+        return self.moves_of([(self._path_arrays(paths), height_mm, nominal_mm_s)])
 
-    def _reckon(
-        self, paths: Sequence[ExtrusionPath], height_mm: float, nominal_mm_s: float
-    ) -> tuple[LayerMoves, float, float, list[float]]:
-        """:meth:`moves`, their melt (mm^3), highest flow (mm^3/s) and length per role."""
-        widths = np.concatenate(list(map(_WIDTHS, paths)))
-        # The whole layer's points at once (per path, numpy's overhead would outweigh the work):
-        # a path's first point is where the travel ends, each other a move's target.
-        each = list(map(_POINTS, paths))
-        points = np.concatenate(each)
-        counts = np.fromiter(map(len, each), dtype=np.int64, count=len(paths))
+    def moves_of(self, layers: Sequence[tuple[_PathArrays, float, float]]) -> LayerMoves:
+        """Every move of consecutive layers, each (its paths, at least one, as
+        :meth:`_path_arrays`; height mm; nominal speed mm/s), computed at once (per path or
+        per layer, numpy's overhead would outweigh the work); adds each layer's melt to
+        ``volume`` and its paths to ``length_mm``, a layer at a time."""
+        arrays = [a for a, _, _ in layers]
+        points, widths, counts, roles = (np.concatenate([a[i] for a in arrays]) for i in range(4))
+        # a path's first point is where the travel ends, each other a move's target
         firsts = np.cumsum(counts) - counts
         target = np.ones(len(points), dtype=bool)
         target[firsts] = False
         step = np.diff(points, axis=0)[target[1:]]
         lengths = np.hypot(step[:, 0], step[:, 1])
-        area = bead_area_mm2(widths, height_mm)
-        speed = limited_speed_mm_s(area, nominal_mm_s, self.p, self.fil_d)
+        sizes = np.array([len(a[1]) for a in arrays])
+        height = np.repeat([h for _, h, _ in layers], sizes)
+        area = bead_area_mm2(widths, height)
+        # limited_speed_mm_s is min(nominal, the limits): the limits alone, then each layer's
+        speed = np.minimum(
+            np.repeat([v for _, _, v in layers], sizes),
+            limited_speed_mm_s(area, math.inf, self.p, self.fil_d),
+        )
         melt = lengths * area * self.p.extrusion_multiplier
-        flow = float(np.max(area * speed * self.p.extrusion_multiplier))
-        starts = firsts - np.arange(len(paths))
-        role = np.fromiter(
-            map(ROLE_INDEX.__getitem__, map(_ROLE, paths)), dtype=np.int64, count=len(paths)
+        self.max_flow = max(
+            self.max_flow, float(np.max(area * speed * self.p.extrusion_multiplier))
         )
-        laid = np.bincount(role, np.add.reduceat(lengths, starts), minlength=len(ROLES))
-        moves = LayerMoves(
-            points[target], melt / self.fil_area, np.asarray(speed, dtype=float), starts, role
-        )
-        return moves, float(melt.sum()), flow, laid.tolist()
+        starts = firsts - np.arange(len(counts))
+        paths_each = np.array([len(a[2]) for a in arrays])
+        layer = np.repeat(np.arange(len(layers)), paths_each)
+        laid = np.bincount(
+            layer * len(ROLES) + roles,
+            np.add.reduceat(lengths, starts),
+            minlength=len(layers) * len(ROLES),
+        ).reshape(len(layers), len(ROLES))
+        ends = np.cumsum(sizes).tolist()
+        for a, b, mm in zip([0, *ends[:-1]], ends, laid.tolist(), strict=True):
+            self.volume += float(melt[a:b].sum())
+            for r, add in zip(ROLES, mm, strict=True):
+                self.length_mm[r] += add
+        return LayerMoves(points[target], melt / self.fil_area, speed, starts, roles)
 
     def path(self, path: ExtrusionPath, height_mm: float, nominal_mm_s: float) -> float:
         area = bead_area_mm2(path.widths, height_mm)
@@ -213,6 +226,30 @@ class _Emitter:
         self.volume += float(melt.sum())
         return float(melt.sum())
 
+    def _route_arrays(self, lp: LayerPaths) -> _RouteArrays:
+        """The travels of ``lp`` as arrays (done once for a layer that repeats)."""
+        found = self._routes.find((lp.travels, lp.hops), ())
+        if found is None:
+            routes = lp.travels
+            points = np.concatenate(routes)
+            counts = np.fromiter(map(len, routes), dtype=np.int64, count=len(routes))
+            ends = np.cumsum(counts)
+            # Each leg as math.dist has it (np.hypot may differ in the last bit, and the
+            # length decides what is written), a route of more legs their sum as Python adds
+            # them.
+            inside = np.ones(len(points) - 1, dtype=bool)
+            inside[ends[:-1] - 1] = False  # from one route's end to the next one's start
+            step = np.diff(points, axis=0)[inside]
+            leg = list(map(math.hypot, step[:, 0].tolist(), step[:, 1].tolist()))
+            first = np.cumsum(counts - 1) - (counts - 1)  # each route's first leg
+            length = np.array([*leg, 0.0])[first]
+            for k in np.flatnonzero(counts != 2).tolist():
+                length[k] = sum(leg[first[k] : first[k] + counts[k] - 1])
+            hops = np.fromiter(lp.hops, dtype=bool, count=len(lp.hops))
+            found = (points, counts, length, hops)
+            self._routes.keep((lp.travels, lp.hops), (), found)
+        return found
+
     def travels(
         self,
         lp: LayerPaths,
@@ -221,76 +258,75 @@ class _Emitter:
         hop_mm: float,
         role: str | None,
         before: Mapping[int, str],
-        level: float | None = None,
     ) -> Travels:
-        """How the writer reaches each path of ``lp`` (of roles ``roles``, indices in ROLES)
-        at height ``z``; adds the routes to ``travel_mm``.
+        """How the writer reaches each path of ``lp``, at height ``z``
+        (:meth:`travels_of`)."""
+        return self.travels_of([(lp, z)], roles, hop_mm, role, before, levels=False)
+
+    def travels_of(
+        self,
+        layers: Sequence[tuple[LayerPaths, float]],
+        roles: NDArray[np.int64],
+        hop_mm: float,
+        role: str | None,
+        before: Mapping[int, str],
+        levels: bool,
+    ) -> Travels:
+        """How the writer reaches each path of consecutive layers, each (paths, height mm)
+        with ``roles`` the roles of all their paths (indices in ROLES); adds the routes to
+        ``travel_mm``.
 
         A travel shorter than 1e-6 mm writes nothing; one of at least :data:`RETRACT_MIN_MM`
         pulls the filament back when the material retracts; a hop (``lp.hops``) is lifted by
         ``hop_mm`` (within the build volume); the rest are a ``G0`` to each point after the
         route's start. A ``;TYPE:`` goes after the travel where the role (``role``, or each
-        path's own when None) changes; ``before[k]`` before path ``k``'s travel. level : the
-        layer's height, when the first travel moves Z there first (mm).
+        path's own when None) changes and at each layer's first path; ``before[k]`` before
+        path ``k``'s travel (over all the layers' paths). levels : each layer's first travel
+        moves Z to the layer's height first.
         """
-        plan = self._plans.find((lp.travels, lp.hops, roles), (hop_mm, role))
-        if plan is None:
-            plan = self._plan(lp, roles, hop_mm, role)
-            self._plans.keep((lp.travels, lp.hops, roles), (hop_mm, role), plan)
-        self.travel_mm = float(np.cumsum(np.concatenate(([self.travel_mm], plan.length)))[-1])
-        up = (min(z + hop_mm, self.z_max), z)  # stay in the build volume
+        arrays = [self._route_arrays(lp) for lp, _ in layers]
+        points, counts, length, hops = (np.concatenate([a[i] for a in arrays]) for i in range(4))
+        routes = [r for lp, _ in layers for r in lp.travels]
+        ends = np.cumsum(counts)
+        self.travel_mm = float(np.cumsum(np.concatenate(([self.travel_mm], length)))[-1])
+        moving = length >= 1e-6
+        retract = moving & (length >= RETRACT_MIN_MM) & (self.p.retract_length_mm > 0)
+        lift = moving & hops & (hop_mm > 0)
+        plain = moving & ~retract & ~lift
+        paths_each = [len(a[1]) for a in arrays]
+        heads = np.cumsum(paths_each) - paths_each  # each layer's first path
+        z = np.repeat([z for _, z in layers], paths_each).tolist()
         pulled = (self.p.retract_length_mm, self.p.retract_speed_mm_s)
         special = {
             k: Route(
-                lp.travels[k][1:].tolist(),
-                up if plan.lift[k] else None,
-                pulled if plan.retract[k] else None,
+                routes[k][1:].tolist(),
+                (min(z[k] + hop_mm, self.z_max), z[k]) if lift[k] else None,  # in the build
+                pulled if retract[k] else None,
             )
-            for k in plan.special
+            for k in np.flatnonzero(retract | lift).tolist()
         }
-        legs, legs_xy = plan.legs, plan.legs_xy
-        if level is not None:  # a layer's first travel: down to it first
-            moving = plan.length[0] >= 1e-6
-            first = special.get(0, Route(lp.travels[0][1:].tolist() if moving else []))
-            special[0] = Route(first.legs, first.lift, first.retract, level)
-            legs, legs_xy = np.concatenate(([0], legs[1:])), legs_xy[legs[0] :]
-        return Travels(
-            legs, legs_xy, self.p.travel_speed_mm_s, Z_SPEED_MM_S, special, before, plan.after
-        )
-
-    def _plan(
-        self, lp: LayerPaths, roles: NDArray[np.int64], hop_mm: float, role: str | None
-    ) -> _TravelPlan:
-        """What of :meth:`travels` does not depend on the height."""
-        routes = lp.travels
-        counts = np.fromiter(map(len, routes), dtype=np.int64, count=len(routes))
-        points = np.concatenate(routes)
-        ends = np.cumsum(counts)
-        # Each leg as math.dist has it (np.hypot may differ in the last bit, and the length
-        # decides what is written), a route of more legs their sum as Python adds them.
-        inside = np.ones(len(points) - 1, dtype=bool)
-        inside[ends[:-1] - 1] = False  # from one route's end to the next one's start
-        step = np.diff(points, axis=0)[inside]
-        leg = list(map(math.hypot, step[:, 0].tolist(), step[:, 1].tolist()))
-        first = np.cumsum(counts - 1) - (counts - 1)  # each route's first leg
-        length = np.array([*leg, 0.0])[first]
-        for k in np.flatnonzero(counts != 2).tolist():
-            length[k] = sum(leg[first[k] : first[k] + counts[k] - 1])
-        moving = length >= 1e-6
-        retract = moving & (length >= RETRACT_MIN_MM) & (self.p.retract_length_mm > 0)
-        lift = moving & np.fromiter(lp.hops, dtype=bool, count=len(lp.hops)) & (hop_mm > 0)
-        plain = moving & ~retract & ~lift
+        if levels:  # a layer's first travel: to its height first
+            for k in heads.tolist():
+                was = special.get(k, Route(routes[k][1:].tolist() if plain[k] else []))
+                special[k] = Route(was.legs, was.lift, was.retract, z[k])
+            plain[heads] = False
         taken = np.repeat(plain, counts)
         taken[ends - counts] = False  # a route's start is where the nozzle is
-        if role:
-            changes, names = [0], [role]
-        else:
-            changes = [0, *(np.flatnonzero(roles[1:] != roles[:-1]) + 1).tolist()]
-            names = [ROLES[i] for i in roles[changes].tolist()]
-        after = {k: f";TYPE:{name}" for k, name in zip(changes, names, strict=True)}
-        legs = np.where(plain, counts - 1, 0)
-        special = np.flatnonzero(retract | lift).tolist()
-        return _TravelPlan(length, retract, lift, special, legs, points[taken], after)
+        new = np.zeros(len(roles), dtype=bool)
+        new[heads] = True
+        if not role:
+            new[1:] |= roles[1:] != roles[:-1]
+        changes = np.flatnonzero(new).tolist()
+        names = [role] * len(changes) if role else [ROLES[i] for i in roles[changes].tolist()]
+        return Travels(
+            np.where(plain, counts - 1, 0),
+            points[taken],
+            self.p.travel_speed_mm_s,
+            Z_SPEED_MM_S,
+            special,
+            before,
+            {k: f";TYPE:{name}" for k, name in zip(changes, names, strict=True)},
+        )
 
 
 def write_layer_paths(
@@ -394,7 +430,7 @@ class ProgramWriter:
         p = material.printing
         w = self.w = GcodeWriter(relative_e=settings.relative_e)
         self.em = _Emitter(w, material, printer)
-        self._pending: list[tuple[LayerMoves, Travels]] = []
+        self._pending: list[tuple[LayerPaths, _PathArrays]] = []
         self._pending_moves = 0
         w.raw("G21", "millimetres")
         w.raw("G90", "absolute XYZ")
@@ -424,42 +460,52 @@ class ProgramWriter:
         costs far less than setting up the formatting of a batch); :meth:`finish` writes the
         last batch.
         """
-        w, em, p = self.w, self.em, self.material.printing
         z = float(layer.top_z_mm)
-        speed = p.first_layer_speed_mm_s if layer.index == 0 else p.print_speed_mm_s
-        head = f";LAYER:{layer.index}\n;Z:{z:.4f} HEIGHT:{layer.height_mm:.4f}"
         if layer.paths:
-            moves = em.moves(layer.paths, layer.height_mm, speed)
-            travels = em.travels(
-                layer, moves.roles, z, self.settings.z_hop_mm, None, {0: head}, level=z
-            )
-            self._pending.append((moves, travels))
-            self._pending_moves += len(moves.e_mm)
+            arrays = self.em._path_arrays(layer.paths)
+            self._pending.append((layer, arrays))
+            self._pending_moves += len(arrays[1])
             if self._pending_moves >= BATCH_MOVES:
                 self._flush()
         else:
             self._flush()
-            w.raw(head)
-            w.move_z(z, Z_SPEED_MM_S)
+            self.w.raw(self._head(layer))
+            self.w.move_z(z, Z_SPEED_MM_S)
         self.layers += 1
         self.top_z_mm = z
+
+    @staticmethod
+    def _head(layer: LayerPaths) -> str:
+        """The comment lines that start a layer."""
+        z = float(layer.top_z_mm)
+        return f";LAYER:{layer.index}\n;Z:{z:.4f} HEIGHT:{layer.height_mm:.4f}"
 
     def _flush(self) -> None:
         """Write the layers added and not yet written."""
         if not self._pending:
             return
-        moves = [m for m, _ in self._pending]
-        sizes = np.array([len(m.e_mm) for m in moves])
-        starts = np.concatenate(
-            [m.starts + at for m, at in zip(moves, np.cumsum(sizes) - sizes, strict=True)]
+        p, em = self.material.printing, self.em
+        layers = [lp for lp, _ in self._pending]
+        moves = em.moves_of(
+            [
+                (
+                    arrays,
+                    lp.height_mm,
+                    p.first_layer_speed_mm_s if lp.index == 0 else p.print_speed_mm_s,
+                )
+                for lp, arrays in self._pending
+            ]
         )
-        self.w.extrude_paths(
-            np.concatenate([m.xy for m in moves]),
-            np.concatenate([m.e_mm for m in moves]),
-            np.concatenate([m.speed_mm_s for m in moves]),
-            starts,
-            Travels.joined([t for _, t in self._pending]),
+        heads = np.cumsum([len(lp.paths) for lp in layers]) - [len(lp.paths) for lp in layers]
+        travels = em.travels_of(
+            [(lp, float(lp.top_z_mm)) for lp in layers],
+            moves.roles,
+            self.settings.z_hop_mm,
+            None,
+            {k: self._head(lp) for k, lp in zip(heads.tolist(), layers, strict=True)},
+            levels=True,
         )
+        self.w.extrude_paths(moves.xy, moves.e_mm, moves.speed_mm_s, moves.starts, travels)
         self._pending, self._pending_moves = [], 0
 
     def finish(self, lost: LeftOut | None = None) -> ProgramOutput:

@@ -270,14 +270,17 @@ def write_by_oracle(
     material: Material,
     printer: Printer,
     settings: SliceSettings,
-) -> tuple[str, float, float]:
+) -> tuple[str, float, tuple[float, float, dict[str, float], float]]:
     """The layers' lines (from the first ``;LAYER:`` to the end's lift) written travel by
-    travel and move by move, the filament the file pushes and the travel length."""
+    travel and move by move, the filament the file pushes, and the statistics reckoned a
+    layer at a time (part volume, highest flow, length per role, travel length)."""
     from ipmcfab.slicer.program import RETRACT_MIN_MM, Z_SPEED_MM_S, ProgramWriter
 
     first = layers[0]
     program = ProgramWriter("o", material, printer, settings, (first.top_z_mm, first.height_mm))
     moves_of = _Emitter(GcodeWriter(), material, printer)  # the moves, not their writing
+    # its statistics, a layer at a time, from where the program's start left them
+    moves_of.volume, moves_of.max_flow = program.em.volume, program.em.max_flow
     o = oracle_of(program.w)
     p = material.printing
     travel_mm = 0.0
@@ -316,7 +319,13 @@ def write_by_oracle(
                 o.g1(x, y, e, v)
     o.lines.append(";TYPE:end")
     o.g0_z(min(layers[-1].top_z_mm + 10.0, printer.build_z_mm), Z_SPEED_MM_S)
-    return "\n".join(o.lines), o.written, travel_mm
+    stats = (
+        moves_of.volume - program.prime_volume,
+        moves_of.max_flow,
+        moves_of.length_mm,
+        travel_mm,
+    )
+    return "\n".join(o.lines), o.written, stats
 
 
 def layers_part(text: str) -> str:
@@ -368,7 +377,7 @@ def test_layers_written_in_bulk_are_the_layers_written_line_by_line(
         lp = synthetic_layer(i, z, data, at)
         layers.append(lp)
         at = (float(lp.paths[-1].end[0]), float(lp.paths[-1].end[1]))
-    expected, filament, travel = write_by_oracle(layers, material, printer, chosen)
+    expected, filament, stats = write_by_oracle(layers, material, printer, chosen)
     saved = program.BATCH_MOVES
     program.BATCH_MOVES = batch
     try:
@@ -380,7 +389,8 @@ def test_layers_written_in_bulk_are_the_layers_written_line_by_line(
         program.BATCH_MOVES = saved
     assert layers_part(out.gcode) == expected
     assert out.filament_mm == filament
-    assert out.travel_mm == travel
+    # reckoned in batches of layers, the same sums as a layer at a time
+    assert (out.part_volume_mm3, out.max_flow_mm3_s, out.length_mm, out.travel_mm) == stats
 
 
 @pytest.mark.parametrize(
