@@ -295,7 +295,7 @@ class _Emitter:
         plain = moving & ~retract & ~lift
         paths_each = [len(a[1]) for a in arrays]
         heads = np.cumsum(paths_each) - paths_each  # each layer's first path
-        z = np.repeat([z for _, z in layers], paths_each).tolist()
+        z = np.repeat([height for _, height in layers], paths_each).tolist()  # each path's
         pulled = (self.p.retract_length_mm, self.p.retract_speed_mm_s)
         special = {
             k: Route(
