@@ -8,9 +8,10 @@ like every bead. Layers: Z up, travel (routed, or lifted), beads. End: lift, hea
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from itertools import pairwise
+from operator import attrgetter
+from typing import Generic, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -22,7 +23,7 @@ from ipmcfab.slicer.flow import bead_area_mm2, filament_area_mm2
 from ipmcfab.slicer.leftout import LeftOut
 from ipmcfab.slicer.paths import ROLES, ExtrusionPath, LayerPaths
 from ipmcfab.slicer.settings import SliceSettings
-from ipmcfab.slicer.writer import GcodeWriter
+from ipmcfab.slicer.writer import GcodeWriter, Route, Travels
 from ipmcfab.specs.materials import Material
 from ipmcfab.specs.printer import Printer
 from ipmcfab.specs.printing import PrintProperties
@@ -38,6 +39,7 @@ __all__ = [
     "RETRACT_MIN_MM",
 ]
 
+T = TypeVar("T")  # what _LastTwo keeps
 #: Position of each role in :data:`ROLES`.
 ROLE_INDEX = {r: i for i, r in enumerate(ROLES)}
 #: Z moves (mm/s). assumption: a lead-screw Z axis is slow; 5 mm/s suits most.
@@ -45,6 +47,10 @@ Z_SPEED_MM_S = 5.0
 #: Shortest travel that retracts, when the material retracts at all (mm). assumption: as
 #: PrusaSlicer's default ``retract_before_travel`` of 2 mm.
 RETRACT_MIN_MM = 2.0
+#: Moves formatted at once by :class:`ProgramWriter` (a batch of layers). assumption: big
+#: enough that setting up the formatting costs little per line, small enough that the batch's
+#: byte matrix (about 60 bytes a line) stays a few MB.
+BATCH_MOVES = 50_000
 #: Lift after the last layer (mm). assumption: clears the part for removal.
 END_LIFT_MM = 10.0
 
@@ -73,13 +79,15 @@ class LayerMoves:
     """Every extruding move of a layer's paths, in order (:meth:`_Emitter.moves`).
 
     xy (n, 2) : each move's target (mm). e_mm (n,) : its filament (mm). speed_mm_s (n,) : its
-    speed. starts (paths,) : the index of each path's first move.
+    speed. starts (paths,) : the index of each path's first move. roles (paths,) : each
+    path's role, its index in ROLES.
     """
 
     xy: NDArray[np.float64]
     e_mm: NDArray[np.float64]
     speed_mm_s: NDArray[np.float64]
     starts: NDArray[np.int64]
+    roles: NDArray[np.int64]
 
     def of_path(self, k: int) -> slice:
         """The moves of path ``k``."""
@@ -87,17 +95,41 @@ class LayerMoves:
         return slice(int(self.starts[k]), stop)
 
 
-def _route_mm(points: list[list[float]]) -> float:
-    """Length of a travel route given as plain [x, y] points (mm)."""
-    if len(points) == 2:  # nearly every route
-        return math.dist(points[0], points[1])
-    return sum(math.dist(a, b) for a, b in pairwise(points))
+_POINTS, _WIDTHS, _ROLE = attrgetter("points"), attrgetter("widths"), attrgetter("role")
 
 
 def prime_line_mm(settings: SliceSettings) -> NDArray[np.float64]:
     """(2, 2) start and end of the prime line: along Y at the bed's left margin."""
     m = settings.bed_margin_mm
     return np.array([[m, m], [m, m + settings.prime_length_mm]])
+
+
+class _LastTwo(Generic[T]):
+    """The last two results of a computation on a layer's paths, found again by the identity
+    of the objects it took (kept alive here, so that no other object takes their id) and the
+    values: the pipeline gives a layer that repeats an earlier one (a prism's every second
+    layer) the very same tuples."""
+
+    def __init__(self) -> None:
+        self._items: list[tuple[tuple[object, ...], tuple[object, ...], T]] = []
+
+    def find(self, objects: tuple[object, ...], values: tuple[object, ...]) -> T | None:
+        key = (*map(id, objects), *values)
+        for k, _, result in self._items:
+            if k == key:
+                return result
+        return None
+
+    def keep(self, objects: tuple[object, ...], values: tuple[object, ...], result: T) -> None:
+        self._items = [*self._items[-1:], ((*map(id, objects), *values), objects, result)]
+
+
+#: A layer's paths as arrays: every point (mm), every segment's width (mm), each path's point
+#: count and role (its index in ROLES).
+_PathArrays = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64], NDArray[np.int64]]
+#: A layer's travels as arrays: every route's points (mm), each route's point count, length
+#: (mm) and whether it is lifted.
+_RouteArrays = tuple[NDArray[np.float64], NDArray[np.int64], NDArray[np.float64], NDArray[np.bool_]]
 
 
 class _Emitter:
@@ -112,40 +144,74 @@ class _Emitter:
         self.volume = 0.0
         self.length_mm: dict[str, float] = {r: 0.0 for r in ROLES}
         self.travel_mm = 0.0
-        self.retracted = False
         self.z_max = printer.build_z_mm
+        self._paths: _LastTwo[_PathArrays] = _LastTwo()
+        self._routes: _LastTwo[_RouteArrays] = _LastTwo()
+
+    def _path_arrays(self, paths: Sequence[ExtrusionPath]) -> _PathArrays:
+        """``paths`` as arrays (the per-path work, done once for a layer that repeats)."""
+        found = self._paths.find((paths,), ())
+        if found is None:
+            each = list(map(_POINTS, paths))
+            found = (
+                np.concatenate(each),
+                np.concatenate(list(map(_WIDTHS, paths))),
+                np.fromiter(map(len, each), dtype=np.int64, count=len(paths)),
+                np.fromiter(
+                    map(ROLE_INDEX.__getitem__, map(_ROLE, paths)),
+                    dtype=np.int64,
+                    count=len(paths),
+                ),
+            )
+            self._paths.keep((paths,), (), found)
+        return found
 
     def moves(
         self, paths: Sequence[ExtrusionPath], height_mm: float, nominal_mm_s: float
     ) -> LayerMoves:
-        """Every move of ``paths`` (at least one), computed for the whole layer at once; adds
-        the melt to ``volume`` and the paths to ``length_mm``."""
-        widths = np.concatenate([p.widths for p in paths])
-        # The whole layer's points at once (per path, numpy's overhead would outweigh the work):
-        # a path's first point is where the travel ends, each other a move's target.
-        points = np.concatenate([p.points for p in paths])
-        counts = np.fromiter((len(p.points) for p in paths), dtype=np.int64, count=len(paths))
+        """Every move of ``paths`` (at least one); adds the melt to ``volume`` and the paths
+        to ``length_mm``."""
+        return self.moves_of([(self._path_arrays(paths), height_mm, nominal_mm_s)])
+
+    def moves_of(self, layers: Sequence[tuple[_PathArrays, float, float]]) -> LayerMoves:
+        """Every move of consecutive layers, each (its paths, at least one, as
+        :meth:`_path_arrays`; height mm; nominal speed mm/s), computed at once (per path or
+        per layer, numpy's overhead would outweigh the work); adds each layer's melt to
+        ``volume`` and its paths to ``length_mm``, a layer at a time."""
+        arrays = [a for a, _, _ in layers]
+        points, widths, counts, roles = (np.concatenate([a[i] for a in arrays]) for i in range(4))
+        # a path's first point is where the travel ends, each other a move's target
         firsts = np.cumsum(counts) - counts
-        step = np.diff(points, axis=0)
-        lengths = np.delete(np.hypot(step[:, 0], step[:, 1]), firsts[1:] - 1)
-        area = bead_area_mm2(widths, height_mm)
-        speed = limited_speed_mm_s(area, nominal_mm_s, self.p, self.fil_d)
+        target = np.ones(len(points), dtype=bool)
+        target[firsts] = False
+        step = np.diff(points, axis=0)[target[1:]]
+        lengths = np.hypot(step[:, 0], step[:, 1])
+        sizes = np.array([len(a[1]) for a in arrays])
+        height = np.repeat([h for _, h, _ in layers], sizes)
+        area = bead_area_mm2(widths, height)
+        # limited_speed_mm_s is min(nominal, the limits): the limits alone, then each layer's
+        speed = np.minimum(
+            np.repeat([v for _, _, v in layers], sizes),
+            limited_speed_mm_s(area, math.inf, self.p, self.fil_d),
+        )
         melt = lengths * area * self.p.extrusion_multiplier
-        self.volume += float(melt.sum())
         self.max_flow = max(
             self.max_flow, float(np.max(area * speed * self.p.extrusion_multiplier))
         )
-        starts = firsts - np.arange(len(paths))
-        role = np.fromiter((ROLE_INDEX[p.role] for p in paths), dtype=np.int64, count=len(paths))
-        laid = np.bincount(role, np.add.reduceat(lengths, starts), minlength=len(ROLES))
-        for r, mm in zip(ROLES, laid.tolist(), strict=True):
-            self.length_mm[r] += mm
-        targets = np.delete(points, firsts, axis=0)
-        return LayerMoves(targets, melt / self.fil_area, np.asarray(speed, dtype=float), starts)
-
-    def retracts(self, travel_mm: float) -> bool:
-        """Whether a travel this long pulls the filament back."""
-        return self.p.retract_length_mm > 0 and travel_mm >= RETRACT_MIN_MM
+        starts = firsts - np.arange(len(counts))
+        paths_each = np.array([len(a[2]) for a in arrays])
+        layer = np.repeat(np.arange(len(layers)), paths_each)
+        laid = np.bincount(
+            layer * len(ROLES) + roles,
+            np.add.reduceat(lengths, starts),
+            minlength=len(layers) * len(ROLES),
+        ).reshape(len(layers), len(ROLES))
+        ends = np.cumsum(sizes).tolist()
+        for a, b, mm in zip([0, *ends[:-1]], ends, laid.tolist(), strict=True):
+            self.volume += float(melt[a:b].sum())
+            for r, add in zip(ROLES, mm, strict=True):
+                self.length_mm[r] += add
+        return LayerMoves(points[target], melt / self.fil_area, speed, starts, roles)
 
     def path(self, path: ExtrusionPath, height_mm: float, nominal_mm_s: float) -> float:
         area = bead_area_mm2(path.widths, height_mm)
@@ -160,24 +226,107 @@ class _Emitter:
         self.volume += float(melt.sum())
         return float(melt.sum())
 
-    def travel(self, points: list[list[float]], hop: bool, z: float, hop_mm: float) -> None:
-        """Travel along ``points`` ([x, y] each, mm), lifted when ``hop``."""
-        length = _route_mm(points)
-        self.travel_mm += length
-        if length < 1e-6:
-            return
-        if self.retracts(length):
-            self.w.retract(self.p.retract_length_mm, self.p.retract_speed_mm_s)
-            self.retracted = True
-        if hop and hop_mm > 0:
-            self.w.move_z(min(z + hop_mm, self.z_max), Z_SPEED_MM_S)  # stay in the build volume
-        for x, y in points[1:]:
-            self.w.travel(x, y, self.p.travel_speed_mm_s)
-        if hop and hop_mm > 0:
-            self.w.move_z(z, Z_SPEED_MM_S)
-        if self.retracted:
-            self.w.unretract(self.p.retract_length_mm, self.p.retract_speed_mm_s)
-            self.retracted = False
+    def _route_arrays(self, lp: LayerPaths) -> _RouteArrays:
+        """The travels of ``lp`` as arrays (done once for a layer that repeats)."""
+        found = self._routes.find((lp.travels, lp.hops), ())
+        if found is None:
+            routes = lp.travels
+            points = np.concatenate(routes)
+            counts = np.fromiter(map(len, routes), dtype=np.int64, count=len(routes))
+            ends = np.cumsum(counts)
+            # Each leg as math.dist has it (np.hypot may differ in the last bit, and the
+            # length decides what is written), a route of more legs their sum as Python adds
+            # them.
+            inside = np.ones(len(points) - 1, dtype=bool)
+            inside[ends[:-1] - 1] = False  # from one route's end to the next one's start
+            step = np.diff(points, axis=0)[inside]
+            leg = list(map(math.hypot, step[:, 0].tolist(), step[:, 1].tolist()))
+            first = np.cumsum(counts - 1) - (counts - 1)  # each route's first leg
+            length = np.array([*leg, 0.0])[first]
+            for k in np.flatnonzero(counts != 2).tolist():
+                length[k] = sum(leg[first[k] : first[k] + counts[k] - 1])
+            hops = np.fromiter(lp.hops, dtype=bool, count=len(lp.hops))
+            found = (points, counts, length, hops)
+            self._routes.keep((lp.travels, lp.hops), (), found)
+        return found
+
+    def travels(
+        self,
+        lp: LayerPaths,
+        roles: NDArray[np.int64],
+        z: float,
+        hop_mm: float,
+        role: str | None,
+        before: Mapping[int, str],
+    ) -> Travels:
+        """How the writer reaches each path of ``lp``, at height ``z``
+        (:meth:`travels_of`)."""
+        return self.travels_of([(lp, z)], roles, hop_mm, role, before, levels=False)
+
+    def travels_of(
+        self,
+        layers: Sequence[tuple[LayerPaths, float]],
+        roles: NDArray[np.int64],
+        hop_mm: float,
+        role: str | None,
+        before: Mapping[int, str],
+        levels: bool,
+    ) -> Travels:
+        """How the writer reaches each path of consecutive layers, each (paths, height mm)
+        with ``roles`` the roles of all their paths (indices in ROLES); adds the routes to
+        ``travel_mm``.
+
+        A travel shorter than 1e-6 mm writes nothing; one of at least :data:`RETRACT_MIN_MM`
+        pulls the filament back when the material retracts; a hop (``lp.hops``) is lifted by
+        ``hop_mm`` (within the build volume); the rest are a ``G0`` to each point after the
+        route's start. A ``;TYPE:`` goes after the travel where the role (``role``, or each
+        path's own when None) changes and at each layer's first path; ``before[k]`` before
+        path ``k``'s travel (over all the layers' paths). levels : each layer's first travel
+        moves Z to the layer's height first.
+        """
+        arrays = [self._route_arrays(lp) for lp, _ in layers]
+        points, counts, length, hops = (np.concatenate([a[i] for a in arrays]) for i in range(4))
+        routes = [r for lp, _ in layers for r in lp.travels]
+        ends = np.cumsum(counts)
+        self.travel_mm = float(np.cumsum(np.concatenate(([self.travel_mm], length)))[-1])
+        moving = length >= 1e-6
+        retract = moving & (length >= RETRACT_MIN_MM) & (self.p.retract_length_mm > 0)
+        lift = moving & hops & (hop_mm > 0)
+        plain = moving & ~retract & ~lift
+        paths_each = [len(a[1]) for a in arrays]
+        heads = np.cumsum(paths_each) - paths_each  # each layer's first path
+        z = np.repeat([height for _, height in layers], paths_each).tolist()  # each path's
+        pulled = (self.p.retract_length_mm, self.p.retract_speed_mm_s)
+        special = {
+            k: Route(
+                routes[k][1:].tolist(),
+                (min(z[k] + hop_mm, self.z_max), z[k]) if lift[k] else None,  # in the build
+                pulled if retract[k] else None,
+            )
+            for k in np.flatnonzero(retract | lift).tolist()
+        }
+        if levels:  # a layer's first travel: to its height first
+            for k in heads.tolist():
+                was = special.get(k, Route(routes[k][1:].tolist() if plain[k] else []))
+                special[k] = Route(was.legs, was.lift, was.retract, z[k])
+            plain[heads] = False
+        taken = np.repeat(plain, counts)
+        taken[ends - counts] = False  # a route's start is where the nozzle is
+        new = np.zeros(len(roles), dtype=bool)
+        new[heads] = True
+        if not role:
+            new[1:] |= roles[1:] != roles[:-1]
+        changes = np.flatnonzero(new).tolist()
+        names = [role] * len(changes) if role else [ROLES[i] for i in roles[changes].tolist()]
+        return Travels(
+            np.where(plain, counts - 1, 0),
+            points[taken],
+            self.p.travel_speed_mm_s,
+            Z_SPEED_MM_S,
+            special,
+            before,
+            {k: f";TYPE:{name}" for k, name in zip(changes, names, strict=True)},
+        )
 
 
 def write_layer_paths(
@@ -187,46 +336,15 @@ def write_layer_paths(
     z: float,
     hop_mm: float,
     role: str | None = None,
-    mark: Callable[[int], None] | None = None,
+    before: Mapping[int, str] | None = None,
 ) -> None:
     """Write the travel to each path of ``lp`` (at least one) and its moves (``em.moves``).
 
     role : one ``;TYPE:`` for all the paths (a purge tower), or each path's own (None).
-    mark(k) : writes what goes in before path ``k``'s travel (a preheat).
-
-    The moves are reckoned in blocks (:meth:`GcodeWriter.extrude_paths`); a retraction moves
-    the extruder between two paths, so a block ends where one is made.
+    before : {k: line} written before path ``k``'s travel (a preheat).
     """
-    paths, hops = lp.paths, lp.hops
-    points = [t.tolist() for t in lp.travels]  # most routes are two points: plain floats
-    current = ""
-
-    def before(k: int) -> None:
-        nonlocal current
-        if mark is not None:
-            mark(k)
-        em.travel(points[k], hops[k], z, hop_mm)
-        name = role or paths[k].role
-        if name != current:
-            current = name
-            em.w.comment(f"TYPE:{name}")
-
-    cuts = [k for k in range(1, len(paths)) if em.retracts(_route_mm(points[k]))]
-    starts = moves.starts.tolist()
-    for first, stop in pairwise([0, *cuts, len(paths)]):
-        before(first)  # its travel may retract: written before the block's E is reckoned
-        a, b = starts[first], moves.of_path(stop - 1).stop
-
-        def between(j: int, first: int = first) -> None:
-            before(first + j)
-
-        em.w.extrude_paths(
-            moves.xy[a:b],
-            moves.e_mm[a:b],
-            moves.speed_mm_s[a:b],
-            [s - a for s in starts[first:stop]],
-            between,
-        )
+    travels = em.travels(lp, moves.roles, z, hop_mm, role, before or {})
+    em.w.extrude_paths(moves.xy, moves.e_mm, moves.speed_mm_s, moves.starts, travels)
 
 
 def _header(
@@ -285,8 +403,9 @@ def write_settings_comments(
 
 
 class ProgramWriter:
-    """Writes a program a layer at a time; the header, which states the layer count and what
-    was left out, is put in front when the program is finished.
+    """Writes a program layer by layer (formatted in batches of layers); the header, which
+    states the layer count and what was left out, is put in front when the program is
+    finished.
 
     first_layer : (top z, height) of the first layer (mm), where the prime line is laid.
     """
@@ -311,6 +430,8 @@ class ProgramWriter:
         p = material.printing
         w = self.w = GcodeWriter(relative_e=settings.relative_e)
         self.em = _Emitter(w, material, printer)
+        self._pending: list[tuple[LayerPaths, _PathArrays]] = []
+        self._pending_moves = 0
         w.raw("G21", "millimetres")
         w.raw("G90", "absolute XYZ")
         w.extrusion_mode()
@@ -333,24 +454,66 @@ class ProgramWriter:
         self.prime_volume = self.em.volume
 
     def layer(self, layer: LayerPaths) -> None:
-        """Write the next layer (printer coordinates, mm)."""
-        w, em, p = self.w, self.em, self.material.printing
+        """Add the next layer (printer coordinates, mm).
+
+        Layers are written in batches of about :data:`BATCH_MOVES` moves (formatting a line
+        costs far less than setting up the formatting of a batch); :meth:`finish` writes the
+        last batch.
+        """
         z = float(layer.top_z_mm)
-        speed = p.first_layer_speed_mm_s if layer.index == 0 else p.print_speed_mm_s
-        w.comment(f"LAYER:{layer.index}")
-        w.comment(f"Z:{z:.4f} HEIGHT:{layer.height_mm:.4f}")
-        w.move_z(z, Z_SPEED_MM_S)
         if layer.paths:
-            moves = em.moves(layer.paths, layer.height_mm, speed)
-            write_layer_paths(em, layer, moves, z, self.settings.z_hop_mm)
+            arrays = self.em._path_arrays(layer.paths)
+            self._pending.append((layer, arrays))
+            self._pending_moves += len(arrays[1])
+            if self._pending_moves >= BATCH_MOVES:
+                self._flush()
+        else:
+            self._flush()
+            self.w.raw(self._head(layer))
+            self.w.move_z(z, Z_SPEED_MM_S)
         self.layers += 1
         self.top_z_mm = z
+
+    @staticmethod
+    def _head(layer: LayerPaths) -> str:
+        """The comment lines that start a layer."""
+        z = float(layer.top_z_mm)
+        return f";LAYER:{layer.index}\n;Z:{z:.4f} HEIGHT:{layer.height_mm:.4f}"
+
+    def _flush(self) -> None:
+        """Write the layers added and not yet written."""
+        if not self._pending:
+            return
+        p, em = self.material.printing, self.em
+        layers = [lp for lp, _ in self._pending]
+        moves = em.moves_of(
+            [
+                (
+                    arrays,
+                    lp.height_mm,
+                    p.first_layer_speed_mm_s if lp.index == 0 else p.print_speed_mm_s,
+                )
+                for lp, arrays in self._pending
+            ]
+        )
+        heads = np.cumsum([len(lp.paths) for lp in layers]) - [len(lp.paths) for lp in layers]
+        travels = em.travels_of(
+            [(lp, float(lp.top_z_mm)) for lp in layers],
+            moves.roles,
+            self.settings.z_hop_mm,
+            None,
+            {k: self._head(lp) for k, lp in zip(heads.tolist(), layers, strict=True)},
+            levels=True,
+        )
+        self.w.extrude_paths(moves.xy, moves.e_mm, moves.speed_mm_s, moves.starts, travels)
+        self._pending, self._pending_moves = [], 0
 
     def finish(self, lost: LeftOut | None = None) -> ProgramOutput:
         """The whole program: the header, the layers written, the end.
 
         lost : features left out, stated in the header for a reader of the file.
         """
+        self._flush()
         w, d = self.w, dialect(self.flavor)
         w.comment("TYPE:end")
         w.move_z(min(self.top_z_mm + END_LIFT_MM, self.printer.build_z_mm), Z_SPEED_MM_S)
