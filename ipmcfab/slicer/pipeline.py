@@ -8,24 +8,27 @@ loops, gap fill, infill), :func:`order_layer` (those -> ordered beads and travel
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import shapely
 from numpy.typing import NDArray
+from shapely.geometry.base import BaseGeometry
 
 from ipmcfab.errors import MeshError, PrintabilityError
 from ipmcfab.geometry.part import Part
 from ipmcfab.progress import ProgressCallback, report
 from ipmcfab.slicer.budget import check_budget
+from ipmcfab.slicer.halves import Forked, pack_layers, split_layer, unpack_layers
 from ipmcfab.slicer.layers import slice_layers
 from ipmcfab.slicer.leftout import LeftOut, left_out
 from ipmcfab.slicer.meshes import SolidMesh
 from ipmcfab.slicer.paths import LayerPaths
 from ipmcfab.slicer.program import ProgramWriter, prime_line_mm
-from ipmcfab.slicer.regions import layer_regions
+from ipmcfab.slicer.regions import LayerRegions, layer_regions
 from ipmcfab.slicer.settings import SliceSettings, check_compatible
 from ipmcfab.slicer.toolpaths import order_layer, plan_islands, planning_threads
 from ipmcfab.slicer.travel import GrownHoles
@@ -129,6 +132,54 @@ def _check_fits(mesh: SolidMesh, name: str, printer: Printer, settings: SliceSet
             )
 
 
+#: Per layer with anything left out: (layer index, layer height mm, the area left out).
+_Lost = list[tuple[int, float, BaseGeometry]]
+
+
+def _plan_and_order(
+    regions: Sequence[LayerRegions],
+    settings: SliceSettings,
+    width: float,
+    beads: tuple[float, float, float],
+    threads: int,
+    position: NDArray[np.float64],
+    progress: ProgressCallback | None,
+    total_layers: int,
+) -> tuple[list[LayerPaths], _Lost]:
+    """The ordered paths of consecutive ``regions``, the first entered from ``position``, and
+    what of them is left out."""
+    plans = plan_islands(regions, settings, width, beads, threads, progress)
+    lost = [
+        (reg.index, reg.height_mm, shapely.union_all([p.lost for p in plan]))
+        for reg, plan in zip(regions, plans, strict=True)
+        if any(not p.lost.is_empty for p in plan)
+    ]
+    planned: list[LayerPaths] = []
+    # A layer whose islands have the very plans of an earlier layer's, entered from the same
+    # point, is ordered the same: a prism's layers repeat every second layer (the infill turns).
+    ordered: dict[tuple[object, ...], LayerPaths] = {}
+    holes = GrownHoles()
+    for reg, plan in zip(regions, plans, strict=True):
+        key = (*map(id, plan), np.asarray(position, dtype=float).tobytes())
+        if key not in ordered:
+            lp = order_layer(reg, plan, settings, width, position, holes)
+            paths = tuple(p.without_short_segments(MIN_SEGMENT_MM) for p in lp.paths)
+            ordered[key] = LayerPaths(
+                lp.index, lp.top_z_mm, lp.height_mm, paths, lp.travels, lp.hops
+            )
+        same = ordered[key]
+        lp = LayerPaths(reg.index, reg.top_z_mm, reg.height_mm, same.paths, same.travels, same.hops)
+        planned.append(lp)
+        if lp.paths:
+            position = lp.paths[-1].end
+        report(progress, reg.index + 1, total_layers, "ordering paths")
+    return planned, lost
+
+
+def _packed(done: tuple[list[LayerPaths], _Lost]) -> tuple[dict[str, Any], _Lost]:
+    return pack_layers(done[0]), done[1]
+
+
 def slice_part(
     part_or_mesh: Part | trimesh.Trimesh | SolidMesh,
     material: Material,
@@ -182,39 +233,34 @@ def slice_part(
         if regions
         else (settings.first_layer_mm(), settings.first_layer_mm())
     )
-    program = ProgramWriter(name, material, printer, settings, first)
-    plans = plan_islands(regions, settings, width, beads, threads, progress)
-    lost = left_out(
-        [
-            (reg.index, reg.height_mm, shapely.union_all([p.lost for p in plan]))
-            for reg, plan in zip(regions, plans, strict=True)
-            if any(not p.lost.is_empty for p in plan)
-        ],
-        beads[0],
-        float(placed.volume),
-    )
+    split = split_layer(regions, width)
+    halves = [regions] if split is None else [regions[:split], regions[split:]]
+    fork = len(halves) == 2 and threads >= 2 and not strict
+    each = max(1, threads // len(halves)) if fork else threads
+
+    def half(k: int, report_to: ProgressCallback | None) -> tuple[list[LayerPaths], _Lost]:
+        return _plan_and_order(
+            halves[k], settings, width, beads, each, position, report_to, len(regions)
+        )
+
+    later: Forked[tuple[dict[str, Any], _Lost]] | None = None
+    if len(halves) == 2:
+        later = Forked(lambda: _packed(half(1, None)), fork=fork)
+    try:
+        planned, lost_layers = half(0, progress)
+        if later is not None:
+            packed, more = later.result()
+            planned += unpack_layers(packed)
+            lost_layers += more
+    finally:
+        if later is not None:
+            later.cancel()
+    lost = left_out(lost_layers, beads[0], float(placed.volume))
     if lost is not None and strict:
         raise PrintabilityError(f"{lost.warning(name)} (refused: strict)", field="strict")
-    planned: list[LayerPaths] = []
-    # A layer whose islands have the very plans of an earlier layer's, entered from the same
-    # point, is ordered the same: a prism's layers repeat every second layer (the infill turns).
-    ordered: dict[tuple[object, ...], LayerPaths] = {}
-    holes = GrownHoles()
-    for i, (reg, plan) in enumerate(zip(regions, plans, strict=True)):
-        key = (*map(id, plan), np.asarray(position, dtype=float).tobytes())
-        if key not in ordered:
-            lp = order_layer(reg, plan, settings, width, position, holes)
-            paths = tuple(p.without_short_segments(MIN_SEGMENT_MM) for p in lp.paths)
-            ordered[key] = LayerPaths(
-                lp.index, lp.top_z_mm, lp.height_mm, paths, lp.travels, lp.hops
-            )
-        same = ordered[key]
-        lp = LayerPaths(reg.index, reg.top_z_mm, reg.height_mm, same.paths, same.travels, same.hops)
-        planned.append(lp)
+    program = ProgramWriter(name, material, printer, settings, first)
+    for lp in planned:
         program.layer(lp)
-        if lp.paths:
-            position = lp.paths[-1].end
-        report(progress, i + 1, len(regions), "ordering paths")
     if not any(lp.paths for lp in planned):
         raise PrintabilityError(
             f"part {name} has nothing to print: every feature is narrower than the "

@@ -1,0 +1,187 @@
+"""A big part's layers in two halves, the second planned and ordered in a forked process.
+
+Planning and ordering are Python bound, so threads cannot share them out; a forked child can,
+and it sees the parent's regions without copying them. What comes back is small: a half's
+ordered paths packed into a few flat arrays (:func:`pack_layers`), not a pickle per path.
+
+The G-code must not depend on whether the child ran: the second half's first layer is
+ordered from the start position (where the first layer is entered too), not from wherever
+the first half ended, in every case (:func:`split_layer` says where, from the part alone).
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import signal
+import sys
+import tempfile
+from collections.abc import Callable, Sequence
+from typing import Any, Generic, TypeVar
+
+import numpy as np
+import shapely
+from numpy.typing import NDArray
+
+from ipmcfab.slicer.paths import ROLES, ExtrusionPath, LayerPaths
+from ipmcfab.slicer.regions import LayerRegions
+
+__all__ = ["Forked", "split_layer", "pack_layers", "unpack_layers", "SPLIT_MIN_BEAD_MM"]
+
+T = TypeVar("T")
+
+#: Least bead length (mm, estimated from the distinct sections' areas over the bead width)
+#: for which a part's layers are split in two. measured on this 2-core machine (see
+#: docs/slicer.md): a fork, its copy-on-write faults and the packing cost about 0.03 s, and
+#: planning and ordering take about 0.3 s per 100 m of bead, so below about 20 m a second
+#: process gains nothing. assumption: 30 m, with a margin.
+SPLIT_MIN_BEAD_MM = 30_000.0
+
+
+def split_layer(regions: Sequence[LayerRegions], width_mm: float) -> int | None:
+    """The first layer of the second half, or None when the part is too small to split.
+
+    A part is split when its distinct sections (a layer whose islands repeat an earlier
+    layer's exactly is planned once) need at least :data:`SPLIT_MIN_BEAD_MM` of bead (area
+    over ``width_mm``). The halves hold about the same section area, every layer counted:
+    ordering takes time in proportion to it, repeated or not (measured on featuretype.STL,
+    whose halves by distinct area took 0.86 and 1.60 s, in the ratio of their whole areas).
+    """
+    seen: set[bytes] = set()
+    area = np.array([reg.area_mm2 for reg in regions])
+    distinct = 0.0
+    for reg, a in zip(regions, area.tolist(), strict=True):
+        key = b"".join(shapely.to_wkb(np.array(reg.islands, dtype=object)).tolist())
+        if key not in seen:
+            seen.add(key)
+            distinct += a
+    if distinct / width_mm < SPLIT_MIN_BEAD_MM or len(regions) < 2:
+        return None
+    layer = int(np.searchsorted(np.cumsum(area), area.sum() / 2)) + 1
+    return min(max(layer, 1), len(regions) - 1)
+
+
+def pack_layers(layers: Sequence[LayerPaths]) -> dict[str, NDArray[Any]]:
+    """``layers`` as flat arrays; layers that share their paths (a repeated layer) share them
+    in the arrays too."""
+    slot_of: dict[int, int] = {}
+    slots: list[LayerPaths] = []
+    for lp in layers:
+        if id(lp.paths) not in slot_of:
+            slot_of[id(lp.paths)] = len(slots)
+            slots.append(lp)
+    paths = [p for lp in slots for p in lp.paths]
+    travels = [t for lp in slots for t in lp.travels]
+    role_index = {r: i for i, r in enumerate(ROLES)}
+    return {
+        "index": np.array([lp.index for lp in layers], dtype=np.int64),
+        "top": np.array([lp.top_z_mm for lp in layers], dtype=float),
+        "height": np.array([lp.height_mm for lp in layers], dtype=float),
+        "slot": np.array([slot_of[id(lp.paths)] for lp in layers], dtype=np.int64),
+        "paths_per_slot": np.array([len(lp.paths) for lp in slots], dtype=np.int64),
+        "points": _stacked([p.points for p in paths]),
+        "point_counts": np.array([len(p.points) for p in paths], dtype=np.int64),
+        "widths": np.concatenate([p.widths for p in paths]) if paths else np.empty(0),
+        "roles": np.array([role_index[p.role] for p in paths], dtype=np.int8),
+        "closed": np.array([p.closed for p in paths], dtype=bool),
+        "travel": _stacked(travels),
+        "travel_counts": np.array([len(t) for t in travels], dtype=np.int64),
+        "hops": np.array([h for lp in slots for h in lp.hops], dtype=bool),
+    }
+
+
+def _stacked(arrays: list[NDArray[np.float64]]) -> NDArray[np.float64]:
+    return np.concatenate(arrays) if arrays else np.empty((0, 2))
+
+
+def unpack_layers(packed: dict[str, NDArray[Any]]) -> list[LayerPaths]:
+    """The layers :func:`pack_layers` packed (a repeated layer's paths shared again)."""
+    counts = packed["point_counts"]
+    ends = np.cumsum(counts).tolist()
+    starts = [0, *ends[:-1]][: len(ends)]
+    points, widths = packed["points"], packed["widths"]
+    moves = np.cumsum(packed["travel_counts"]).tolist()
+    travel_all = packed["travel"]
+    travel = [travel_all[a:b] for a, b in zip([0, *moves[:-1]][: len(moves)], moves, strict=True)]
+    roles, closed, hops = (
+        packed["roles"].tolist(),
+        packed["closed"].tolist(),
+        packed["hops"].tolist(),
+    )
+    # a path of k points has k - 1 widths: path i's start in ``widths`` is its start less i
+    paths = [
+        ExtrusionPath.from_valid(points[a:b], widths[a - i : b - i - 1], ROLES[r], c)
+        for i, (a, b, r, c) in enumerate(zip(starts, ends, roles, closed, strict=True))
+    ]
+    slots = []
+    at = 0
+    for n in packed["paths_per_slot"].tolist():
+        slots.append(
+            (tuple(paths[at : at + n]), tuple(travel[at : at + n]), tuple(hops[at : at + n]))
+        )
+        at += n
+    return [
+        LayerPaths(index, top, height, *slots[slot])
+        for index, top, height, slot in zip(
+            packed["index"].tolist(),
+            packed["top"].tolist(),
+            packed["height"].tolist(),
+            packed["slot"].tolist(),
+            strict=True,
+        )
+    ]
+
+
+def can_fork() -> bool:
+    """Whether :class:`Forked` runs its work in a child: on Linux (fork is unsafe on macOS and
+    absent on Windows)."""
+    return sys.platform.startswith("linux") and hasattr(os, "fork")
+
+
+class Forked(Generic[T]):
+    """``work()`` computed in a forked child while the caller goes on; :meth:`result` waits.
+
+    The child hands its result back through an unnamed temporary file (a pipe would stall it
+    until the parent reads). When no child can be forked, or the child fails in any way, the
+    work is done in this process when the result is asked for: the result is the same, and
+    so is any error it raises.
+    """
+
+    def __init__(self, work: Callable[[], T], fork: bool = True) -> None:
+        self._work = work
+        self._pid: int | None = None
+        if not (fork and can_fork()):
+            return
+        self._file = tempfile.TemporaryFile()
+        pid = os.fork()
+        if pid == 0:  # the child: compute, hand over, leave without running exit handlers
+            status = 1
+            try:
+                pickle.dump(work(), self._file, protocol=pickle.HIGHEST_PROTOCOL)
+                self._file.flush()
+                status = 0
+            finally:
+                os._exit(status)
+        self._pid = pid
+
+    def result(self) -> T:
+        """The work's result (raising what the work raises)."""
+        if self._pid is not None:
+            pid, self._pid = self._pid, None
+            _, status = os.waitpid(pid, 0)
+            with self._file:
+                if os.waitstatus_to_exitcode(status) == 0:
+                    self._file.seek(0)
+                    try:
+                        return pickle.load(self._file)
+                    except Exception:  # noqa: BLE001 - a broken hand-over: do the work here
+                        pass
+        return self._work()
+
+    def cancel(self) -> None:
+        """Stop the child, if one is still running (the caller failed and will not ask)."""
+        if self._pid is not None:
+            pid, self._pid = self._pid, None
+            os.kill(pid, signal.SIGKILL)
+            os.waitpid(pid, 0)
+            self._file.close()

@@ -1,0 +1,136 @@
+"""A big part's second half of layers, planned and ordered in a forked child, changes nothing."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+import trimesh
+
+from ipmcfab.slicer import SliceSettings, slice_part
+from ipmcfab.slicer.halves import (
+    SPLIT_MIN_BEAD_MM,
+    Forked,
+    can_fork,
+    pack_layers,
+    split_layer,
+    unpack_layers,
+)
+from ipmcfab.slicer.layers import slice_layers
+from ipmcfab.slicer.meshes import SolidMesh
+from ipmcfab.slicer.paths import ExtrusionPath, LayerPaths
+from ipmcfab.slicer.regions import layer_regions
+from ipmcfab.specs.materials import load_material
+from ipmcfab.specs.printer import load_printer
+
+needs_fork = pytest.mark.skipif(not can_fork(), reason="no fork on this platform")
+
+
+@needs_fork
+def test_the_child_computes_what_the_parent_would() -> None:
+    parent = os.getpid()
+    job = Forked(lambda: (os.getpid() != parent, np.arange(5) ** 2))
+    in_child, squares = job.result()
+    assert in_child and squares.tolist() == [0, 1, 4, 9, 16]
+
+
+@needs_fork
+def test_a_failing_child_leaves_the_work_to_the_parent() -> None:
+    parent = os.getpid()
+
+    def work() -> str:
+        if os.getpid() != parent:
+            raise MemoryError("only the child fails")
+        return "done here"
+
+    assert Forked(work).result() == "done here"
+    with pytest.raises(ValueError, match="everywhere"):  # failing everywhere: the error
+        Forked(lambda: int("everywhere")).result()
+
+
+@needs_fork
+def test_a_cancelled_child_is_gone() -> None:
+    job = Forked(lambda: __import__("time").sleep(30))
+    pid = job._pid
+    assert pid is not None
+    job.cancel()
+    with pytest.raises(ChildProcessError):
+        os.waitpid(pid, 0)  # reaped already
+
+
+def test_without_a_fork_the_work_is_done_on_asking() -> None:
+    calls: list[int] = []
+    job = Forked(lambda: calls.append(1) or len(calls), fork=False)
+    assert calls == [] and job.result() == 1
+
+
+def _layer(rng: np.random.Generator, index: int) -> LayerPaths:
+    paths, travels = [], []
+    for _ in range(int(rng.integers(0, 6))):
+        k = int(rng.integers(2, 7))
+        closed = bool(rng.random() < 0.4) and k >= 4
+        pts = rng.uniform(0, 50, (k, 2))
+        if closed:
+            pts[-1] = pts[0]
+        role = ("perimeter", "gap_fill", "solid_infill")[int(rng.integers(0, 3))]
+        paths.append(ExtrusionPath(pts, rng.uniform(0.2, 0.6, k - 1), role, closed))  # type: ignore[arg-type]
+        travels.append(rng.uniform(0, 50, (int(rng.integers(2, 5)), 2)))
+    hops = tuple(bool(h) for h in rng.random(len(paths)) < 0.3)
+    return LayerPaths(index, 0.1 * (index + 1), 0.1, tuple(paths), tuple(travels), hops)
+
+
+def test_packed_layers_come_back_the_same_sharing_their_paths() -> None:
+    rng = np.random.default_rng(7)
+    layers = [_layer(rng, i) for i in range(12)]
+    layers[5] = LayerPaths(5, 0.6, 0.1, layers[3].paths, layers[3].travels, layers[3].hops)
+    back = unpack_layers(pack_layers(layers))
+    assert len(back) == len(layers)
+    for a, b in zip(layers, back, strict=True):
+        assert (a.index, a.top_z_mm, a.height_mm, a.hops) == (
+            b.index,
+            b.top_z_mm,
+            b.height_mm,
+            b.hops,
+        )
+        assert len(a.paths) == len(b.paths) and len(a.travels) == len(b.travels)
+        for p, q in zip(a.paths, b.paths, strict=True):
+            assert p.points.tobytes() == q.points.tobytes()
+            assert p.widths.tobytes() == q.widths.tobytes()
+            assert (p.role, p.closed) == (q.role, q.closed)
+        for s, t in zip(a.travels, b.travels, strict=True):
+            assert s.tobytes() == t.tobytes()
+    assert back[5].paths is back[3].paths  # a repeated layer's paths stay one object
+    assert unpack_layers(pack_layers([])) == []
+
+
+MATERIAL, PRINTER = load_material("xr-resin"), load_printer("ipmc-printer")
+
+
+def _regions(mesh: trimesh.Trimesh) -> list:  # type: ignore[type-arg]
+    solid = SolidMesh.from_trimesh(mesh, "part").translated(-np.asarray(mesh.bounds)[0])
+    return layer_regions(slice_layers(solid, 0.1, 0.1), 2, True)
+
+
+def test_only_parts_with_enough_distinct_section_are_split() -> None:
+    small = _regions(trimesh.creation.icosphere(subdivisions=3, radius=3.0))
+    assert split_layer(small, 0.45) is None
+    # a tall prism: much area, but one section (planned and ordered once)
+    prism = _regions(trimesh.creation.box([40.0, 40.0, 10.0]))
+    assert sum(r.area_mm2 for r in prism) / 0.45 > SPLIT_MIN_BEAD_MM
+    assert split_layer(prism, 0.45) is None
+    sphere = _regions(trimesh.creation.icosphere(subdivisions=4, radius=10.0))
+    layer = split_layer(sphere, 0.45)
+    assert layer is not None and 0 < layer < len(sphere)
+    area = np.array([r.area_mm2 for r in sphere])
+    assert abs(area[:layer].sum() - area[layer:].sum()) <= area.max()  # halves of equal area
+
+
+def test_the_gcode_is_the_same_with_or_without_the_child() -> None:
+    sphere = trimesh.creation.icosphere(subdivisions=4, radius=10.0)
+    settings = SliceSettings(layer_height_mm=0.1)
+    alone = slice_part(sphere, MATERIAL, PRINTER, settings, threads=1)
+    both = slice_part(sphere, MATERIAL, PRINTER, settings, threads=2)
+    assert alone.gcode == both.gcode
+    assert [len(lp.paths) for lp in alone.layers] == [len(lp.paths) for lp in both.layers]
+    assert alone.stats == both.stats and alone.filament_mm == both.filament_mm
