@@ -337,7 +337,7 @@ def main() -> int:
     for path in args.mesh:
         if not path.is_file():
             parser.error(f"--mesh {path}: no such file")
-        meshes[path.stem] = trimesh.load_mesh(path)
+        meshes[path.stem] = place_on_bed(trimesh.load_mesh(path), PRINTER)[0]
     tools: dict[str, Callable[[trimesh.Trimesh, Path], str]] = {"ipmcfab": run_ipmcfab}
     if Path(sys.executable).with_name("ipmcfab").exists():
         tools["ipmcfab CLI"] = run_ipmcfab_cli

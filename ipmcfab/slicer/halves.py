@@ -26,7 +26,14 @@ from numpy.typing import NDArray
 from ipmcfab.slicer.paths import ROLES, ExtrusionPath, LayerPaths
 from ipmcfab.slicer.regions import LayerRegions
 
-__all__ = ["Forked", "split_layer", "pack_layers", "unpack_layers", "SPLIT_MIN_BEAD_MM"]
+__all__ = [
+    "Forked",
+    "split_layer",
+    "pack_layers",
+    "unpack_layers",
+    "SPLIT_MIN_BEAD_MM",
+    "FIRST_HALF_SHARE",
+]
 
 T = TypeVar("T")
 
@@ -38,14 +45,22 @@ T = TypeVar("T")
 SPLIT_MIN_BEAD_MM = 30_000.0
 
 
+#: Share of the section area in the first half, which this process plans, orders and also
+#: writes while the child works on the rest. assumption: writing takes about a sixth as long
+#: as planning and ordering (featuretype.STL: 0.4 s against 2.3 s), so the first half gets
+#: about 1 / (2 + 1/6) of the area.
+FIRST_HALF_SHARE = 0.46
+
+
 def split_layer(regions: Sequence[LayerRegions], width_mm: float) -> int | None:
     """The first layer of the second half, or None when the part is too small to split.
 
     A part is split when its distinct sections (a layer whose islands repeat an earlier
     layer's exactly is planned once) need at least :data:`SPLIT_MIN_BEAD_MM` of bead (area
-    over ``width_mm``). The halves hold about the same section area, every layer counted:
-    ordering takes time in proportion to it, repeated or not (measured on featuretype.STL,
-    whose halves by distinct area took 0.86 and 1.60 s, in the ratio of their whole areas).
+    over ``width_mm``). The first half holds :data:`FIRST_HALF_SHARE` of the section area,
+    every layer counted: ordering takes time in proportion to it, repeated or not (measured
+    on featuretype.STL, whose halves by distinct area took 0.86 and 1.60 s, in the ratio of
+    their whole areas).
     """
     seen: set[bytes] = set()
     area = np.array([reg.area_mm2 for reg in regions])
@@ -57,7 +72,7 @@ def split_layer(regions: Sequence[LayerRegions], width_mm: float) -> int | None:
             distinct += a
     if distinct / width_mm < SPLIT_MIN_BEAD_MM or len(regions) < 2:
         return None
-    layer = int(np.searchsorted(np.cumsum(area), area.sum() / 2)) + 1
+    layer = int(np.searchsorted(np.cumsum(area), FIRST_HALF_SHARE * area.sum())) + 1
     return min(max(layer, 1), len(regions) - 1)
 
 

@@ -3,7 +3,10 @@
 Each stage takes the previous stage's output: :func:`slice_layers` (mesh -> sections),
 :func:`layer_regions` (sections -> islands, top/bottom), :func:`plan_islands` (islands ->
 loops, gap fill, infill), :func:`order_layer` (those -> ordered beads and travel) and
-:class:`ProgramWriter` (paths -> G-code, a layer at a time).
+:class:`ProgramWriter` (paths -> G-code). Each layer is entered where the one below ended;
+a big part's layers are planned and ordered in two halves (:mod:`~ipmcfab.slicer.halves`),
+the second entered from the start position, like the first layer, whether or not a child
+process ordered it.
 """
 
 from __future__ import annotations
@@ -243,11 +246,15 @@ def slice_part(
             halves[k], settings, width, beads, each, position, report_to, len(regions)
         )
 
+    program = ProgramWriter(name, material, printer, settings, first)
     later: Forked[tuple[dict[str, Any], _Lost]] | None = None
     if len(halves) == 2:
         later = Forked(lambda: _packed(half(1, None)), fork=fork)
     try:
         planned, lost_layers = half(0, progress)
+        written = 0 if strict else len(planned)  # strict refuses before a layer is written
+        for lp in planned[:written]:  # while the child plans and orders the second half
+            program.layer(lp)
         if later is not None:
             packed, more = later.result()
             planned += unpack_layers(packed)
@@ -258,8 +265,7 @@ def slice_part(
     lost = left_out(lost_layers, beads[0], float(placed.volume))
     if lost is not None and strict:
         raise PrintabilityError(f"{lost.warning(name)} (refused: strict)", field="strict")
-    program = ProgramWriter(name, material, printer, settings, first)
-    for lp in planned:
+    for lp in planned[written:]:
         program.layer(lp)
     if not any(lp.paths for lp in planned):
         raise PrintabilityError(

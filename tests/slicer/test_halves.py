@@ -10,6 +10,7 @@ import trimesh
 
 from ipmcfab.slicer import SliceSettings, slice_part
 from ipmcfab.slicer.halves import (
+    FIRST_HALF_SHARE,
     SPLIT_MIN_BEAD_MM,
     Forked,
     can_fork,
@@ -123,7 +124,8 @@ def test_only_parts_with_enough_distinct_section_are_split() -> None:
     layer = split_layer(sphere, 0.45)
     assert layer is not None and 0 < layer < len(sphere)
     area = np.array([r.area_mm2 for r in sphere])
-    assert abs(area[:layer].sum() - area[layer:].sum()) <= area.max()  # halves of equal area
+    # the first half holds its share of the area, to within one layer's
+    assert abs(area[:layer].sum() - FIRST_HALF_SHARE * area.sum()) <= area.max()
 
 
 def test_the_gcode_is_the_same_with_or_without_the_child() -> None:
