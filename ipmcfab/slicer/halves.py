@@ -37,12 +37,12 @@ __all__ = [
 
 T = TypeVar("T")
 
-#: Least bead length (mm, estimated from the distinct sections' areas over the bead width)
-#: for which a part's layers are split in two. measured on this 2-core machine (see
-#: docs/slicer.md): a fork, its copy-on-write faults and the packing cost about 0.03 s, and
-#: planning and ordering take about 0.3 s per 100 m of bead, so below about 20 m a second
-#: process gains nothing. assumption: 30 m, with a margin.
-SPLIT_MIN_BEAD_MM = 30_000.0
+#: Least bead length (mm) that splitting takes off the busier process's planning (see
+#: :func:`split_layer`). measured on this 2-core machine, slice_part with and without halves
+#: (medians of 5-7): the fork costs 10-20 ms, lost on the benchmark's 30-layer thin parts and
+#: the ribbed plate (prisms: nothing taken off); spheres of 2, 3, 5 and 7 mm radius (0.34 m
+#: and more taken off) gain 23, 20, 28 and 64 ms. assumption: 0.25 m.
+SPLIT_MIN_BEAD_MM = 250.0
 
 
 #: Share of the section area in the first half, which this process plans, orders and also
@@ -53,27 +53,30 @@ FIRST_HALF_SHARE = 0.46
 
 
 def split_layer(regions: Sequence[LayerRegions], width_mm: float) -> int | None:
-    """The first layer of the second half, or None when the part is too small to split.
+    """The first layer of the second half, or None when splitting would not pay.
 
-    A part is split when its distinct sections (a layer whose islands repeat an earlier
-    layer's exactly is planned once) need at least :data:`SPLIT_MIN_BEAD_MM` of bead (area
-    over ``width_mm``). The first half holds :data:`FIRST_HALF_SHARE` of the section area,
-    every layer counted: ordering takes time in proportion to it, repeated or not (measured
-    on featuretype.STL, whose halves by distinct area took 0.86 and 1.60 s, in the ratio of
-    their whole areas).
+    The first half holds :data:`FIRST_HALF_SHARE` of the section area, every layer counted:
+    ordering takes time in proportion to it, repeated or not (measured on featuretype.STL,
+    whose halves by distinct area took 0.86 and 1.60 s, in the ratio of their whole areas).
+    Planning is done once per distinct section (a layer whose islands repeat an earlier
+    layer's exactly is planned with it), and each half plans its own: the split pays when the
+    bead (area over ``width_mm``) of the distinct sections, less that of the busier half's,
+    is at least :data:`SPLIT_MIN_BEAD_MM`. A prism's halves hold the same sections: none.
     """
-    seen: set[bytes] = set()
-    area = np.array([reg.area_mm2 for reg in regions])
-    distinct = 0.0
-    for reg, a in zip(regions, area.tolist(), strict=True):
-        key = b"".join(shapely.to_wkb(np.array(reg.islands, dtype=object)).tolist())
-        if key not in seen:
-            seen.add(key)
-            distinct += a
-    if distinct / width_mm < SPLIT_MIN_BEAD_MM or len(regions) < 2:
+    if len(regions) < 2:
         return None
+    area = np.array([reg.area_mm2 for reg in regions])
     layer = int(np.searchsorted(np.cumsum(area), FIRST_HALF_SHARE * area.sum())) + 1
-    return min(max(layer, 1), len(regions) - 1)
+    layer = min(max(layer, 1), len(regions) - 1)
+    keys = [b"".join(shapely.to_wkb(np.array(r.islands, dtype=object)).tolist()) for r in regions]
+
+    def distinct(lo: int, hi: int) -> float:
+        return sum(dict(zip(keys[lo:hi], area[lo:hi].tolist(), strict=True)).values())
+
+    n = len(regions)
+    whole, first, second = distinct(0, n), distinct(0, layer), distinct(layer, n)
+    saved = whole - max(first, second)
+    return layer if saved / width_mm >= SPLIT_MIN_BEAD_MM else None
 
 
 def pack_layers(layers: Sequence[LayerPaths]) -> dict[str, NDArray[Any]]:

@@ -113,10 +113,10 @@ def _regions(mesh: trimesh.Trimesh) -> list:  # type: ignore[type-arg]
     return layer_regions(slice_layers(solid, 0.1, 0.1), 2, True)
 
 
-def test_only_parts_with_enough_distinct_section_are_split() -> None:
-    small = _regions(trimesh.creation.icosphere(subdivisions=3, radius=3.0))
+def test_only_parts_whose_halves_plan_less_are_split() -> None:
+    small = _regions(trimesh.creation.icosphere(subdivisions=3, radius=1.0))
     assert split_layer(small, 0.45) is None
-    # a tall prism: much area, but one section (planned and ordered once)
+    # a tall prism: much area, but each half would plan its one section again
     prism = _regions(trimesh.creation.box([40.0, 40.0, 10.0]))
     assert sum(r.area_mm2 for r in prism) / 0.45 > SPLIT_MIN_BEAD_MM
     assert split_layer(prism, 0.45) is None
