@@ -28,6 +28,7 @@ from ipmcfab.slicer.regions import LayerRegions
 
 __all__ = [
     "Forked",
+    "can_fork",
     "split_layer",
     "pack_layers",
     "unpack_layers",
