@@ -67,6 +67,8 @@ def split_layer(regions: Sequence[LayerRegions], width_mm: float) -> int | None:
     if len(regions) < 2:
         return None
     area = np.array([reg.area_mm2 for reg in regions])
+    if area.sum() / width_mm < SPLIT_MIN_BEAD_MM:  # nothing to save: no need to compare sections
+        return None
     layer = int(np.searchsorted(np.cumsum(area), FIRST_HALF_SHARE * area.sum())) + 1
     layer = min(max(layer, 1), len(regions) - 1)
     keys = [b"".join(shapely.to_wkb(np.array(r.islands, dtype=object)).tolist()) for r in regions]
@@ -166,10 +168,10 @@ class Forked(Generic[T]):
     so is any error it raises.
     """
 
-    def __init__(self, work: Callable[[], T], fork: bool = True) -> None:
+    def __init__(self, work: Callable[[], T]) -> None:
         self._work = work
         self._pid: int | None = None
-        if not (fork and can_fork()):
+        if not can_fork():
             return
         self._file = tempfile.TemporaryFile()
         pid = os.fork()

@@ -121,21 +121,16 @@ def _entries(
     first[0] = 0
     first[1:] = last[:-1] + 1
     closed = [i for i, p in enumerate(paths) if p.closed]
-    if closed:
-        opened = np.ones(n, dtype=bool)
-        opened[closed] = False
-        open_paths = np.flatnonzero(opened)
-        entries = np.concatenate([points[first], points[last[open_paths]]])
-        for i in closed:
-            entries[i] = paths[i].points[:-1].mean(axis=0)
-        path_of = list(range(n)) + open_paths.tolist()
-        end_of = [-1] * n
-        for candidate, i in enumerate(path_of[n:], start=n):
-            end_of[i] = candidate
-    else:
-        entries = np.concatenate([points[first], points[last]])
-        path_of = list(range(n)) * 2
-        end_of = list(range(n, 2 * n))
+    opened = np.ones(n, dtype=bool)
+    opened[closed] = False
+    open_paths = np.flatnonzero(opened)
+    entries = np.concatenate([points[first], points[last[open_paths]]])
+    for i in closed:
+        entries[i] = paths[i].points[:-1].mean(axis=0)
+    path_of = list(range(n)) + open_paths.tolist()
+    end_of = [-1] * n
+    for candidate, i in enumerate(path_of[n:], start=n):
+        end_of[i] = candidate
     return entries, end_of, path_of
 
 
@@ -267,7 +262,7 @@ def order_group(
     lists = _near_lists(entries) if matrix is None else None
     near, off = lists if lists is not None else ([], [])
     dead = np.zeros(c)  # inf for the candidates of paths already chosen
-    alive = [True] * c
+    alive = [True] * c  # the same, as plain bools for the near lists' Python loop
     out: list[ExtrusionPath] = []
     inf = math.inf
     here = -1  # the candidate the nozzle stands on, -1 for none

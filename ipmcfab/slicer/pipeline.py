@@ -25,7 +25,7 @@ from ipmcfab.errors import MeshError, PrintabilityError
 from ipmcfab.geometry.part import Part
 from ipmcfab.progress import ProgressCallback, report
 from ipmcfab.slicer.budget import check_budget
-from ipmcfab.slicer.halves import Forked, pack_layers, split_layer, unpack_layers
+from ipmcfab.slicer.halves import Forked, can_fork, pack_layers, split_layer, unpack_layers
 from ipmcfab.slicer.layers import slice_layers
 from ipmcfab.slicer.leftout import LeftOut, left_out
 from ipmcfab.slicer.meshes import SolidMesh
@@ -238,7 +238,7 @@ def slice_part(
     )
     split = split_layer(regions, width)
     halves = [regions] if split is None else [regions[:split], regions[split:]]
-    fork = len(halves) == 2 and threads >= 2 and not strict
+    fork = len(halves) == 2 and threads >= 2 and not strict and can_fork()
     each = max(1, threads // len(halves)) if fork else threads
 
     def half(k: int, report_to: ProgressCallback | None) -> tuple[list[LayerPaths], _Lost]:
@@ -247,9 +247,7 @@ def slice_part(
         )
 
     program = ProgramWriter(name, material, printer, settings, first)
-    later: Forked[tuple[dict[str, Any], _Lost]] | None = None
-    if len(halves) == 2:
-        later = Forked(lambda: _packed(half(1, None)), fork=fork)
+    later = Forked(lambda: _packed(half(1, None))) if fork else None
     try:
         planned, lost_layers = half(0, progress)
         written = 0 if strict else len(planned)  # strict refuses before a layer is written
@@ -258,6 +256,10 @@ def slice_part(
         if later is not None:
             packed, more = later.result()
             planned += unpack_layers(packed)
+            lost_layers += more
+        elif len(halves) == 2:  # no child: the second half here, entered the same way
+            rest, more = half(1, progress)
+            planned += rest
             lost_layers += more
     finally:
         if later is not None:

@@ -37,6 +37,7 @@ __all__ = [
     "prime_line_mm",
     "Z_SPEED_MM_S",
     "RETRACT_MIN_MM",
+    "BATCH_MOVES",
 ]
 
 T = TypeVar("T")  # what _LastTwo keeps
@@ -106,22 +107,22 @@ def prime_line_mm(settings: SliceSettings) -> NDArray[np.float64]:
 
 class _LastTwo(Generic[T]):
     """The last two results of a computation on a layer's paths, found again by the identity
-    of the objects it took (kept alive here, so that no other object takes their id) and the
-    values: the pipeline gives a layer that repeats an earlier one (a prism's every second
+    of the objects it took (kept alive here, so that no other object takes their id): the
+    pipeline gives a layer that repeats an earlier one (a prism's every second
     layer) the very same tuples."""
 
     def __init__(self) -> None:
-        self._items: list[tuple[tuple[object, ...], tuple[object, ...], T]] = []
+        self._items: list[tuple[tuple[int, ...], tuple[object, ...], T]] = []
 
-    def find(self, objects: tuple[object, ...], values: tuple[object, ...]) -> T | None:
-        key = (*map(id, objects), *values)
+    def find(self, objects: tuple[object, ...]) -> T | None:
+        key = tuple(map(id, objects))
         for k, _, result in self._items:
             if k == key:
                 return result
         return None
 
-    def keep(self, objects: tuple[object, ...], values: tuple[object, ...], result: T) -> None:
-        self._items = [*self._items[-1:], ((*map(id, objects), *values), objects, result)]
+    def keep(self, objects: tuple[object, ...], result: T) -> None:
+        self._items = [*self._items[-1:], (tuple(map(id, objects)), objects, result)]
 
 
 #: A layer's paths as arrays: every point (mm), every segment's width (mm), each path's point
@@ -150,7 +151,7 @@ class _Emitter:
 
     def _path_arrays(self, paths: Sequence[ExtrusionPath]) -> _PathArrays:
         """``paths`` as arrays (the per-path work, done once for a layer that repeats)."""
-        found = self._paths.find((paths,), ())
+        found = self._paths.find((paths,))
         if found is None:
             each = list(map(_POINTS, paths))
             found = (
@@ -163,7 +164,7 @@ class _Emitter:
                     count=len(paths),
                 ),
             )
-            self._paths.keep((paths,), (), found)
+            self._paths.keep((paths,), found)
         return found
 
     def moves(
@@ -228,7 +229,7 @@ class _Emitter:
 
     def _route_arrays(self, lp: LayerPaths) -> _RouteArrays:
         """The travels of ``lp`` as arrays (done once for a layer that repeats)."""
-        found = self._routes.find((lp.travels, lp.hops), ())
+        found = self._routes.find((lp.travels, lp.hops))
         if found is None:
             routes = lp.travels
             points = np.concatenate(routes)
@@ -247,7 +248,7 @@ class _Emitter:
                 length[k] = sum(leg[first[k] : first[k] + counts[k] - 1])
             hops = np.fromiter(lp.hops, dtype=bool, count=len(lp.hops))
             found = (points, counts, length, hops)
-            self._routes.keep((lp.travels, lp.hops), (), found)
+            self._routes.keep((lp.travels, lp.hops), found)
         return found
 
     def travels(

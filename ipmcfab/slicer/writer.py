@@ -130,7 +130,7 @@ class Travels:
     legs: NDArray[np.int64]
     legs_xy: NDArray[np.float64]
     speed_mm_s: float
-    z_speed_mm_s: float = 0.0
+    z_speed_mm_s: float
     routes: Mapping[int, Route] = field(default_factory=dict)
     before: Mapping[int, str] = field(default_factory=dict)
     after: Mapping[int, str] = field(default_factory=dict)
@@ -138,29 +138,7 @@ class Travels:
     @classmethod
     def none(cls, paths: int) -> Travels:
         """No travel and no line before any of ``paths`` paths."""
-        return cls(np.zeros(paths, dtype=np.int64), np.zeros((0, 2)), 0.0)
-
-    @classmethod
-    def joined(cls, parts: Sequence[Travels]) -> Travels:
-        """The travels of consecutive runs of paths as one (the speeds are the first's)."""
-        before: dict[int, str] = {}
-        after: dict[int, str] = {}
-        routes: dict[int, Route] = {}
-        at = 0
-        for t in parts:
-            routes.update({at + k: r for k, r in t.routes.items()})
-            before.update({at + k: line for k, line in t.before.items()})
-            after.update({at + k: line for k, line in t.after.items()})
-            at += len(t.legs)
-        return cls(
-            np.concatenate([t.legs for t in parts]),
-            np.concatenate([t.legs_xy for t in parts]),
-            parts[0].speed_mm_s,
-            parts[0].z_speed_mm_s,
-            routes,
-            before,
-            after,
-        )
+        return cls(np.zeros(paths, dtype=np.int64), np.zeros((0, 2)), 0.0, 0.0)
 
 
 class GcodeWriter:
@@ -331,7 +309,6 @@ class GcodeWriter:
             finally:
                 self._lines = lines
         has_f = np.empty(n, dtype=bool)
-        has_f[0] = False
         has_f[1:] = feed[1:] != feed[:-1]
         has_f[starts] = feed[starts] != left
         travel_f = (t.legs > 0) & (found != travel_feed)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from ipmcfab.slicer import SliceSettings, slice_part
+from ipmcfab.slicer import SliceSettings, halves, pipeline, slice_part
 from ipmcfab.slicer.halves import (
     FIRST_HALF_SHARE,
     SPLIT_MIN_BEAD_MM,
@@ -60,9 +60,10 @@ def test_a_cancelled_child_is_gone() -> None:
         os.waitpid(pid, 0)  # reaped already
 
 
-def test_without_a_fork_the_work_is_done_on_asking() -> None:
+def test_without_a_fork_the_work_is_done_on_asking(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(halves, "can_fork", lambda: False)
     calls: list[int] = []
-    job = Forked(lambda: calls.append(1) or len(calls), fork=False)
+    job = Forked(lambda: calls.append(1) or len(calls))
     assert calls == [] and job.result() == 1
 
 
@@ -128,11 +129,21 @@ def test_only_parts_whose_halves_plan_less_are_split() -> None:
     assert abs(area[:layer].sum() - FIRST_HALF_SHARE * area.sum()) <= area.max()
 
 
-def test_the_gcode_is_the_same_with_or_without_the_child() -> None:
+def test_the_gcode_is_the_same_with_or_without_the_child(monkeypatch: pytest.MonkeyPatch) -> None:
+    children: list[bool] = []
+
+    class Counted(Forked):  # type: ignore[type-arg]
+        def result(self):  # type: ignore[no-untyped-def]
+            children.append(self._pid is not None)
+            return super().result()
+
+    monkeypatch.setattr(pipeline, "Forked", Counted)
     sphere = trimesh.creation.icosphere(subdivisions=4, radius=10.0)
     settings = SliceSettings(layer_height_mm=0.1)
     alone = slice_part(sphere, MATERIAL, PRINTER, settings, threads=1)
+    assert children == []  # one thread: the second half in this process
     both = slice_part(sphere, MATERIAL, PRINTER, settings, threads=2)
+    assert children == [can_fork()]  # a child planned and ordered it, where one can be forked
     assert alone.gcode == both.gcode
     assert [len(lp.paths) for lp in alone.layers] == [len(lp.paths) for lp in both.layers]
     assert alone.stats == both.stats and alone.filament_mm == both.filament_mm

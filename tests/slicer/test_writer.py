@@ -11,8 +11,10 @@ import trimesh
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from ipmcfab.slicer.feeds import limited_speed_mm_s
+from ipmcfab.slicer.flow import bead_area_mm2, filament_area_mm2
 from ipmcfab.slicer.paths import ROLES, ExtrusionPath, LayerPaths
-from ipmcfab.slicer.program import _Emitter
+from ipmcfab.slicer.program import BATCH_MOVES, Z_SPEED_MM_S, prime_line_mm
 from ipmcfab.slicer.settings import SliceSettings
 from ipmcfab.slicer.writer import GcodeWriter, Route, Travels
 from ipmcfab.specs.materials import Material, load_material
@@ -28,7 +30,11 @@ def test_relative_extrusion_lines_are_exact() -> None:
     w.extrude([[11, 20.5], [12.25, 21]], [0.123456, 0.1], [10, 10])
     w.extrude([[13, 21]], [0.05], [8])
     pull = Travels(
-        np.array([0]), np.zeros((0, 2)), 60, routes={0: Route([[20, 21]], None, (0.5, 20))}
+        np.array([0]),
+        np.zeros((0, 2)),
+        60,
+        Z_SPEED_MM_S,
+        routes={0: Route([[20, 21]], None, (0.5, 20))},
     )
     w.extrude_paths(np.array([[21.0, 21.0]]), np.array([0.05]), np.array([8.0]), [0], pull)
     assert w.text().splitlines() == [
@@ -183,7 +189,9 @@ def test_paths_at_once_write_what_path_by_path_writes(
     arr = np.array(moves, dtype=float).reshape(-1, 4)
     legs = np.array([0] + [1] * (len(paths) - 1))
     to = np.array([[k, k] for k in range(1, len(paths))], dtype=float).reshape(-1, 2)
-    many.extrude_paths(arr[:, :2], arr[:, 2], arr[:, 3], starts, Travels(legs, to, travel_mm_s))
+    many.extrude_paths(
+        arr[:, :2], arr[:, 2], arr[:, 3], starts, Travels(legs, to, travel_mm_s, Z_SPEED_MM_S)
+    )
     assert many.text() == "\n".join(one.lines) + "\n"
     assert many.filament_mm == one.written
     # the state carries on alike
@@ -223,8 +231,8 @@ def test_no_travel_writes_nothing_and_keeps_the_feed() -> None:
     w = GcodeWriter()
     pts = np.array([[1.0, 1.0], [2.0, 1.0], [3.0, 1.0]])
     legs = np.array([0, 0, 1])
-    w.extrude_paths(pts, np.full(3, 0.1), np.array([10.0, 10.0, 10.0]), [0, 1, 2],
-                    Travels(legs, np.array([[5.0, 5.0]]), 10.0, after={1: ";TYPE:x"}))  # fmt: skip
+    travels = Travels(legs, np.array([[5.0, 5.0]]), 10.0, Z_SPEED_MM_S, after={1: ";TYPE:x"})
+    w.extrude_paths(pts, np.full(3, 0.1), np.array([10.0, 10.0, 10.0]), [0, 1, 2], travels)
     assert w.text().splitlines() == [
         "G1 X1.000 Y1.000 E0.10000 F600.000",
         ";TYPE:x",
@@ -265,6 +273,40 @@ def synthetic_layer(
     return LayerPaths(index, z, 0.2, tuple(paths), tuple(travels), tuple(hops))
 
 
+class PathByPath:
+    """Each path's moves by the plain rule, path by path (independent of the emitter's
+    arrays): bead area from width and height, speed held to the flow limits, melt = segment
+    length x area x multiplier, E = melt over the filament's area. Keeps the statistics the
+    emitter keeps, summed in the same order (a layer's melt as one array, its lengths per
+    role from 0 in path order), so that they can be compared exactly."""
+
+    def __init__(self, material: Material, printer: Printer, volume: float, flow: float) -> None:
+        self.p, self.d = material.printing, printer.filament_diameter_mm
+        self.fil_area = filament_area_mm2(self.d)
+        self.volume, self.max_flow = volume, flow
+        self.length_mm = {r: 0.0 for r in ROLES}
+
+    def layer(
+        self, paths: tuple[ExtrusionPath, ...], height_mm: float, nominal_mm_s: float
+    ) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """Per path: the moves' targets (k, 2), E (k,) and speeds (k,)."""
+        m = self.p.extrusion_multiplier
+        moves, melts = [], []
+        laid = {r: 0.0 for r in ROLES}
+        for path in paths:
+            area = bead_area_mm2(path.widths, height_mm)
+            speed = limited_speed_mm_s(area, nominal_mm_s, self.p, self.d)
+            melt = path.lengths_mm * area * m
+            self.max_flow = max(self.max_flow, float(np.max(area * speed * m)))
+            laid[path.role] += float(np.add.reduceat(path.lengths_mm, [0])[0])
+            melts.append(melt)
+            moves.append((path.points[1:], melt / self.fil_area, speed))
+        self.volume += float(np.concatenate(melts).sum())
+        for r in ROLES:
+            self.length_mm[r] += laid[r]
+        return moves
+
+
 def write_by_oracle(
     layers: list[LayerPaths],
     material: Material,
@@ -274,13 +316,12 @@ def write_by_oracle(
     """The layers' lines (from the first ``;LAYER:`` to the end's lift) written travel by
     travel and move by move, the filament the file pushes, and the statistics reckoned a
     layer at a time (part volume, highest flow, length per role, travel length)."""
-    from ipmcfab.slicer.program import RETRACT_MIN_MM, Z_SPEED_MM_S, ProgramWriter
+    from ipmcfab.slicer.program import END_LIFT_MM, RETRACT_MIN_MM, ProgramWriter
 
     first = layers[0]
     program = ProgramWriter("o", material, printer, settings, (first.top_z_mm, first.height_mm))
-    moves_of = _Emitter(GcodeWriter(), material, printer)  # the moves, not their writing
-    # its statistics, a layer at a time, from where the program's start left them
-    moves_of.volume, moves_of.max_flow = program.em.volume, program.em.max_flow
+    # the statistics, a layer at a time, from where the program's start left them
+    moves_of = PathByPath(material, printer, program.em.volume, program.em.max_flow)
     o = oracle_of(program.w)
     p = material.printing
     travel_mm = 0.0
@@ -291,7 +332,7 @@ def write_by_oracle(
         if not lp.paths:
             continue
         speed = p.first_layer_speed_mm_s if i == 0 else p.print_speed_mm_s
-        moves = moves_of.moves(lp.paths, lp.height_mm, speed)
+        moves = moves_of.layer(lp.paths, lp.height_mm, speed)
         role = ""
         for k, (path, route, hop) in enumerate(zip(lp.paths, lp.travels, lp.hops, strict=True)):
             pts = route.tolist()
@@ -313,12 +354,11 @@ def write_by_oracle(
             if path.role != role:
                 role = path.role
                 o.lines.append(f";TYPE:{role}")
-            mine = moves.of_path(k)
-            for (x, y), e, v in zip(moves.xy[mine].tolist(), moves.e_mm[mine].tolist(),
-                                    moves.speed_mm_s[mine].tolist(), strict=True):  # fmt: skip
+            xy, e_mm, speeds = moves[k]
+            for (x, y), e, v in zip(xy.tolist(), e_mm.tolist(), speeds.tolist(), strict=True):
                 o.g1(x, y, e, v)
     o.lines.append(";TYPE:end")
-    o.g0_z(min(layers[-1].top_z_mm + 10.0, printer.build_z_mm), Z_SPEED_MM_S)
+    o.g0_z(min(layers[-1].top_z_mm + END_LIFT_MM, printer.build_z_mm), Z_SPEED_MM_S)
     stats = (
         moves_of.volume - program.prime_volume,
         moves_of.max_flow,
@@ -343,7 +383,7 @@ def layers_part(text: str) -> str:
     st.sampled_from([0.0, 0.8]),
     st.sampled_from([0.0, 0.4]),
     st.booleans(),
-    st.sampled_from([1, 7, 50_000]),
+    st.sampled_from([1, 7, BATCH_MOVES]),
 )
 def test_layers_written_in_bulk_are_the_layers_written_line_by_line(
     data: st.DataObject,
@@ -368,7 +408,7 @@ def test_layers_written_in_bulk_are_the_layers_written_line_by_line(
     printer = load_printer("ipmc-printer")
     chosen = SliceSettings(layer_height_mm=0.2, relative_e=relative_e, z_hop_mm=z_hop_mm)
     layers: list[LayerPaths] = []
-    at = (5.0, 45.0)  # the prime line's end
+    at = tuple(prime_line_mm(chosen)[-1].tolist())  # where the prime line leaves the nozzle
     for i in range(data.draw(st.integers(1, 4))):
         z = 0.2 * (i + 1)
         if i and data.draw(st.booleans()):
@@ -432,6 +472,7 @@ def test_a_sliced_part_is_written_as_the_oracle_writes_it(
     result = slice_part(part, material, printer, chosen)
     expected, filament, _ = write_by_oracle(list(result.layers), material, printer, chosen)
     assert layers_part(result.gcode) == expected
+    assert result.filament_mm == filament
     # the cases asked for are exercised: E-only moves (retractions), more Z moves than
     # layers (lifts), routes of several legs
     lines = expected.splitlines()
