@@ -1,12 +1,17 @@
-"""A big part's layers in two halves, the second planned and ordered in a forked process.
+"""A big part's layers in two halves, the second planned, ordered and written in a forked
+process.
 
 Planning and ordering are Python bound, so threads cannot share them out; a forked child can,
-and it sees the parent's regions without copying them. What comes back is small: a half's
-ordered paths packed into a few flat arrays (:func:`pack_layers`), not a pickle per path.
+and it sees the parent's regions without copying them. What comes back is the second half's
+G-code (:func:`~ipmcfab.slicer.program.write_layers`, which starts with ``G92 E0`` and
+depends on nothing before it) and its ordered paths packed into a few flat arrays
+(:func:`pack_layers`, not a pickle per path), unpacked only if someone reads them
+(:class:`JoinedLayers`).
 
 The G-code must not depend on whether the child ran: the second half's first layer is
 ordered from the start position (where the first layer is entered too), not from wherever
-the first half ended, in every case (:func:`split_layer` says where, from the part alone).
+the first half ended, and it is written as lines of its own, in every case
+(:func:`split_layer` says where, from the part alone).
 """
 
 from __future__ import annotations
@@ -16,8 +21,9 @@ import pickle
 import signal
 import sys
 import tempfile
-from collections.abc import Callable, Sequence
-from typing import Any, Generic, TypeVar
+from collections.abc import Callable, Iterator, Sequence
+from functools import cached_property
+from typing import Any, Generic, TypeVar, overload
 
 import numpy as np
 import shapely
@@ -32,6 +38,7 @@ __all__ = [
     "split_layer",
     "pack_layers",
     "unpack_layers",
+    "JoinedLayers",
     "SPLIT_MIN_BEAD_MM",
     "FIRST_HALF_SHARE",
 ]
@@ -46,10 +53,11 @@ T = TypeVar("T")
 SPLIT_MIN_BEAD_MM = 250.0
 
 
-#: Share of the section area in the first half, which this process plans, orders and also
-#: writes while the child works on the rest. assumption: writing takes about a sixth as long
-#: as planning and ordering (featuretype.STL: 0.4 s against 2.3 s), so the first half gets
-#: about 1 / (2 + 1/6) of the area.
+#: Share of the section area in the first half, which this process plans, orders and writes
+#: while the child does the same with the rest (and then packs its paths and hands them back).
+#: measured, featuretype.STL at 0.1 mm, slice_part, 5 fresh processes each on this 2-core
+#: machine: 0.42 -> 2.33 s, 0.46 -> 2.07 s, 0.50 -> 2.14 s (medians). assumption: what
+#: balances that part balances others (the halves' work follows their area).
 FIRST_HALF_SHARE = 0.46
 
 
@@ -151,6 +159,31 @@ def unpack_layers(packed: dict[str, NDArray[Any]]) -> list[LayerPaths]:
             strict=True,
         )
     ]
+
+
+class JoinedLayers(Sequence[LayerPaths]):
+    """``first``, then the layers :func:`pack_layers` packed, unpacked when first read (the
+    G-code is written by then: the paths are needed only by who asks for them, a preview)."""
+
+    def __init__(self, first: Sequence[LayerPaths], packed: dict[str, NDArray[Any]]) -> None:
+        self._first, self._packed = tuple(first), packed
+
+    @cached_property
+    def _all(self) -> tuple[LayerPaths, ...]:
+        return self._first + tuple(unpack_layers(self._packed))
+
+    def __len__(self) -> int:
+        return len(self._first) + len(self._packed["index"])
+
+    @overload
+    def __getitem__(self, i: int) -> LayerPaths: ...
+    @overload
+    def __getitem__(self, i: slice) -> tuple[LayerPaths, ...]: ...
+    def __getitem__(self, i: int | slice) -> LayerPaths | tuple[LayerPaths, ...]:
+        return self._all[i]
+
+    def __iter__(self) -> Iterator[LayerPaths]:
+        return iter(self._all)
 
 
 def can_fork() -> bool:

@@ -4,9 +4,9 @@ Each stage takes the previous stage's output: :func:`slice_layers` (mesh -> sect
 :func:`layer_regions` (sections -> islands, top/bottom), :func:`plan_islands` (islands ->
 loops, gap fill, infill), :func:`order_layer` (those -> ordered beads and travel) and
 :class:`ProgramWriter` (paths -> G-code). Each layer is entered where the one below ended;
-a big part's layers are planned and ordered in two halves (:mod:`~ipmcfab.slicer.halves`),
-the second entered from the start position, like the first layer, whether or not a child
-process ordered it.
+a big part's layers are planned, ordered and written in two halves
+(:mod:`~ipmcfab.slicer.halves`), the second entered from the start position, like the first
+layer, and written as lines of its own, whether or not a child process did it.
 """
 
 from __future__ import annotations
@@ -25,12 +25,12 @@ from ipmcfab.errors import MeshError, PrintabilityError
 from ipmcfab.geometry.part import Part
 from ipmcfab.progress import ProgressCallback, report
 from ipmcfab.slicer.budget import check_budget
-from ipmcfab.slicer.halves import Forked, can_fork, pack_layers, split_layer, unpack_layers
+from ipmcfab.slicer.halves import Forked, JoinedLayers, can_fork, pack_layers, split_layer
 from ipmcfab.slicer.layers import slice_layers
 from ipmcfab.slicer.leftout import LeftOut, left_out
 from ipmcfab.slicer.meshes import SolidMesh
 from ipmcfab.slicer.paths import LayerPaths
-from ipmcfab.slicer.program import ProgramWriter, prime_line_mm
+from ipmcfab.slicer.program import ProgramWriter, WrittenLayers, prime_line_mm, write_layers
 from ipmcfab.slicer.regions import LayerRegions, layer_regions
 from ipmcfab.slicer.settings import SliceSettings, check_compatible
 from ipmcfab.slicer.toolpaths import order_layer, plan_islands, planning_threads
@@ -80,7 +80,7 @@ class SliceResult:
 
     name: str
     gcode: str
-    layers: tuple[LayerPaths, ...]
+    layers: Sequence[LayerPaths]
     solid: SolidMesh
     offset_mm: NDArray[np.float64]
     extruded_volume_mm3: float
@@ -179,8 +179,20 @@ def _plan_and_order(
     return planned, lost
 
 
-def _packed(done: tuple[list[LayerPaths], _Lost]) -> tuple[dict[str, Any], _Lost]:
-    return pack_layers(done[0]), done[1]
+@dataclass(frozen=True)
+class _SecondHalf:
+    """The second half as the child hands it back: its layers packed
+    (:func:`~ipmcfab.slicer.halves.pack_layers`), written, what of them is left out, and
+    how many of their travels are lifted."""
+
+    packed: dict[str, NDArray[Any]]
+    written: WrittenLayers
+    lost: _Lost
+    hops: int
+
+
+def _hops(layers: Sequence[LayerPaths]) -> int:
+    return sum(sum(lp.hops) for lp in layers)
 
 
 def slice_part(
@@ -246,40 +258,58 @@ def slice_part(
             halves[k], settings, width, beads, each, position, report_to, len(regions)
         )
 
+    def second_half() -> _SecondHalf:  # in the child: planned, ordered, written and packed
+        rest, lost = half(1, None)
+        written = write_layers(rest, material, printer, settings)
+        return _SecondHalf(pack_layers(rest), written, lost, _hops(rest))
+
     program = ProgramWriter(name, material, printer, settings, first)
-    later = Forked(lambda: _packed(half(1, None))) if fork else None
+    later = Forked(second_half) if fork else None
+    layer_paths: Sequence[LayerPaths]
     try:
         planned, lost_layers = half(0, progress)
-        written = 0 if strict else len(planned)  # strict refuses before a layer is written
-        for lp in planned[:written]:  # while the child plans and orders the second half
-            program.layer(lp)
+        if not strict:  # strict refuses before a layer is written
+            for lp in planned:  # while the child works on the second half
+                program.layer(lp)
+            program.flush()
+        hops = _hops(planned)
+        layer_paths, written = planned, None
         if later is not None:
-            packed, more = later.result()
-            planned += unpack_layers(packed)
-            lost_layers += more
+            done = later.result()
+            layer_paths, written = JoinedLayers(planned, done.packed), done.written
+            lost_layers += done.lost
+            hops += done.hops
         elif len(halves) == 2:  # no child: the second half here, entered the same way
             rest, more = half(1, progress)
-            planned += rest
+            layer_paths = planned + rest
             lost_layers += more
+            hops += _hops(rest)
     finally:
         if later is not None:
             later.cancel()
     lost = left_out(lost_layers, beads[0], float(placed.volume))
     if lost is not None and strict:
         raise PrintabilityError(f"{lost.warning(name)} (refused: strict)", field="strict")
-    for lp in planned[written:]:
-        program.layer(lp)
-    if not any(lp.paths for lp in planned):
+    if strict:
+        for lp in planned:
+            program.layer(lp)
+    if len(halves) == 2:  # written on their own, by the child or here
+        program.follow(
+            written
+            if written is not None
+            else write_layers(layer_paths[len(planned) :], material, printer, settings)
+        )
+    if program.paths == 0:
         raise PrintabilityError(
             f"part {name} has nothing to print: every feature is narrower than the "
             f"{beads[0]:g} mm minimum bead (min_bead_width_mm)"
         )
     out = program.finish(lost)
     stats = SliceStats(
-        layers=len(planned),
+        layers=len(layer_paths),
         length_mm=out.length_mm,
         travel_mm=out.travel_mm,
-        hops=sum(sum(lp.hops) for lp in planned),
+        hops=hops,
         max_flow_mm3_s=out.max_flow_mm3_s,
         top_area_mm2=float(sum(r.top.area for r in regions)),
         bottom_area_mm2=float(sum(r.bottom.area for r in regions)),
@@ -287,7 +317,7 @@ def slice_part(
     return SliceResult(
         name=name,
         gcode=out.gcode,
-        layers=tuple(planned),
+        layers=layer_paths if isinstance(layer_paths, JoinedLayers) else tuple(layer_paths),
         solid=placed,
         offset_mm=offset,
         extruded_volume_mm3=out.part_volume_mm3,

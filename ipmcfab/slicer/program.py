@@ -34,6 +34,8 @@ __all__ = [
     "write_program",
     "write_layer_paths",
     "LayerMoves",
+    "WrittenLayers",
+    "write_layers",
     "prime_line_mm",
     "Z_SPEED_MM_S",
     "RETRACT_MIN_MM",
@@ -403,6 +405,116 @@ def write_settings_comments(
         w.comment(f" {key} = {value:g}")
 
 
+class _Layers:
+    """Consecutive layers written on an emitter's writer in batches of about
+    :data:`BATCH_MOVES` moves (formatting a line costs far less than setting up the formatting
+    of a batch); :meth:`flush` writes the last batch."""
+
+    def __init__(self, em: _Emitter, printing: PrintProperties, z_hop_mm: float) -> None:
+        self.em, self.p, self.z_hop_mm = em, printing, z_hop_mm
+        self.count = 0
+        self.paths = 0
+        self.top_z_mm: float | None = None
+        self._pending: list[tuple[LayerPaths, _PathArrays]] = []
+        self._pending_moves = 0
+
+    def add(self, layer: LayerPaths) -> None:
+        """Add the next layer (printer coordinates, mm)."""
+        z = float(layer.top_z_mm)
+        if layer.paths:
+            arrays = self.em._path_arrays(layer.paths)
+            self._pending.append((layer, arrays))
+            self._pending_moves += len(arrays[1])
+            if self._pending_moves >= BATCH_MOVES:
+                self.flush()
+        else:
+            self.flush()
+            self.em.w.raw(_head(layer))
+            self.em.w.move_z(z, Z_SPEED_MM_S)
+        self.count += 1
+        self.paths += len(layer.paths)
+        self.top_z_mm = z
+
+    def flush(self) -> None:
+        """Write the layers added and not yet written."""
+        if not self._pending:
+            return
+        p, em = self.p, self.em
+        layers = [lp for lp, _ in self._pending]
+        moves = em.moves_of(
+            [
+                (
+                    arrays,
+                    lp.height_mm,
+                    p.first_layer_speed_mm_s if lp.index == 0 else p.print_speed_mm_s,
+                )
+                for lp, arrays in self._pending
+            ]
+        )
+        heads = np.cumsum([len(lp.paths) for lp in layers]) - [len(lp.paths) for lp in layers]
+        travels = em.travels_of(
+            [(lp, float(lp.top_z_mm)) for lp in layers],
+            moves.roles,
+            self.z_hop_mm,
+            None,
+            {k: _head(lp) for k, lp in zip(heads.tolist(), layers, strict=True)},
+            levels=True,
+        )
+        em.w.extrude_paths(moves.xy, moves.e_mm, moves.speed_mm_s, moves.starts, travels)
+        self._pending, self._pending_moves = [], 0
+
+
+def _head(layer: LayerPaths) -> str:
+    """The comment lines that start a layer."""
+    z = float(layer.top_z_mm)
+    return f";LAYER:{layer.index}\n;Z:{z:.4f} HEIGHT:{layer.height_mm:.4f}"
+
+
+@dataclass(frozen=True)
+class WrittenLayers:
+    """Consecutive layers written on their own (:func:`write_layers`), to go after a
+    program's other layers (:meth:`ProgramWriter.follow`): their lines start with ``G92 E0``
+    and write every feed and height they need, so they do not depend on what comes before.
+
+    writer : their lines, and where they leave E, F and Z. layers, paths : how many of each.
+    top_z_mm : the last layer's top (mm). volume_mm3 : melt laid (mm^3). max_flow_mm3_s,
+    length_mm, travel_mm : as :class:`ProgramOutput`'s, over these layers.
+    """
+
+    writer: GcodeWriter
+    layers: int
+    paths: int
+    top_z_mm: float | None
+    volume_mm3: float
+    max_flow_mm3_s: float
+    length_mm: dict[str, float]
+    travel_mm: float
+
+
+def write_layers(
+    layers: Sequence[LayerPaths], material: Material, printer: Printer, settings: SliceSettings
+) -> WrittenLayers:
+    """``layers`` (printer coordinates, mm) written on their own, to follow other layers of a
+    program; in another process, too (the result pickles)."""
+    w = GcodeWriter(relative_e=settings.relative_e)
+    w.restart()
+    em = _Emitter(w, material, printer)
+    block = _Layers(em, material.printing, settings.z_hop_mm)
+    for layer in layers:
+        block.add(layer)
+    block.flush()
+    return WrittenLayers(
+        w,
+        block.count,
+        block.paths,
+        block.top_z_mm,
+        em.volume,
+        em.max_flow,
+        em.length_mm,
+        em.travel_mm,
+    )
+
+
 class ProgramWriter:
     """Writes a program layer by layer (formatted in batches of layers); the header, which
     states the layer count and what was left out, is put in front when the program is
@@ -427,12 +539,12 @@ class ProgramWriter:
         )
         self.flavor = settings.flavor or printer.flavor
         self.layers = 0
+        self.paths = 0
         self.top_z_mm = first_layer[0]
         p = material.printing
         w = self.w = GcodeWriter(relative_e=settings.relative_e)
         self.em = _Emitter(w, material, printer)
-        self._pending: list[tuple[LayerPaths, _PathArrays]] = []
-        self._pending_moves = 0
+        self._block = _Layers(self.em, p, settings.z_hop_mm)
         w.raw("G21", "millimetres")
         w.raw("G90", "absolute XYZ")
         w.extrusion_mode()
@@ -455,66 +567,39 @@ class ProgramWriter:
         self.prime_volume = self.em.volume
 
     def layer(self, layer: LayerPaths) -> None:
-        """Add the next layer (printer coordinates, mm).
-
-        Layers are written in batches of about :data:`BATCH_MOVES` moves (formatting a line
-        costs far less than setting up the formatting of a batch); :meth:`finish` writes the
-        last batch.
-        """
-        z = float(layer.top_z_mm)
-        if layer.paths:
-            arrays = self.em._path_arrays(layer.paths)
-            self._pending.append((layer, arrays))
-            self._pending_moves += len(arrays[1])
-            if self._pending_moves >= BATCH_MOVES:
-                self._flush()
-        else:
-            self._flush()
-            self.w.raw(self._head(layer))
-            self.w.move_z(z, Z_SPEED_MM_S)
+        """Add the next layer (printer coordinates, mm); it is written in a batch of layers
+        (:class:`_Layers`), the last batch by :meth:`finish`."""
+        self._block.add(layer)
         self.layers += 1
-        self.top_z_mm = z
+        self.paths += len(layer.paths)
+        self.top_z_mm = float(layer.top_z_mm)
 
-    @staticmethod
-    def _head(layer: LayerPaths) -> str:
-        """The comment lines that start a layer."""
-        z = float(layer.top_z_mm)
-        return f";LAYER:{layer.index}\n;Z:{z:.4f} HEIGHT:{layer.height_mm:.4f}"
+    def flush(self) -> None:
+        """Write the layers added and not yet written (or leave it to :meth:`follow` or
+        :meth:`finish`)."""
+        self._block.flush()
 
-    def _flush(self) -> None:
-        """Write the layers added and not yet written."""
-        if not self._pending:
-            return
-        p, em = self.material.printing, self.em
-        layers = [lp for lp, _ in self._pending]
-        moves = em.moves_of(
-            [
-                (
-                    arrays,
-                    lp.height_mm,
-                    p.first_layer_speed_mm_s if lp.index == 0 else p.print_speed_mm_s,
-                )
-                for lp, arrays in self._pending
-            ]
-        )
-        heads = np.cumsum([len(lp.paths) for lp in layers]) - [len(lp.paths) for lp in layers]
-        travels = em.travels_of(
-            [(lp, float(lp.top_z_mm)) for lp in layers],
-            moves.roles,
-            self.settings.z_hop_mm,
-            None,
-            {k: self._head(lp) for k, lp in zip(heads.tolist(), layers, strict=True)},
-            levels=True,
-        )
-        self.w.extrude_paths(moves.xy, moves.e_mm, moves.speed_mm_s, moves.starts, travels)
-        self._pending, self._pending_moves = [], 0
+    def follow(self, written: WrittenLayers) -> None:
+        """Add the next layers, written on their own (:func:`write_layers`)."""
+        self._block.flush()
+        self.w.extend(written.writer)
+        em = self.em
+        em.volume += written.volume_mm3
+        em.max_flow = max(em.max_flow, written.max_flow_mm3_s)
+        for role, mm in written.length_mm.items():
+            em.length_mm[role] += mm
+        em.travel_mm += written.travel_mm
+        self.layers += written.layers
+        self.paths += written.paths
+        if written.top_z_mm is not None:
+            self.top_z_mm = written.top_z_mm
 
     def finish(self, lost: LeftOut | None = None) -> ProgramOutput:
         """The whole program: the header, the layers written, the end.
 
         lost : features left out, stated in the header for a reader of the file.
         """
-        self._flush()
+        self._block.flush()
         w, d = self.w, dialect(self.flavor)
         w.comment("TYPE:end")
         w.move_z(min(self.top_z_mm + END_LIFT_MM, self.printer.build_z_mm), Z_SPEED_MM_S)

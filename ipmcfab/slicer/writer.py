@@ -152,13 +152,14 @@ class GcodeWriter:
         self._relative = relative_e
         self._target_e = 0.0
         self._written_e = 0.0
+        self._before_reset_e = 0.0  # filament written before the last G92 E0 (mm)
         self._feed: float | None = None
         self._z: float | None = None
 
     @property
     def filament_mm(self) -> float:
-        """Filament pushed so far, as written in the file (mm)."""
-        return self._written_e
+        """Filament pushed so far, as written in the file, across every ``G92 E0`` (mm)."""
+        return self._before_reset_e + self._written_e
 
     def text(self) -> str:
         """The program so far, one command per line, ending in a newline."""
@@ -182,10 +183,28 @@ class GcodeWriter:
         self._lines.append("M83 ; relative E" if self._relative else "M82 ; absolute E")
         self.reset_e()
 
-    def reset_e(self) -> None:
+    def reset_e(self, comment: str = "") -> None:
         """Write ``G92 E0``; the E total restarts at zero."""
-        self._lines.append("G92 E0")
+        self._lines.append(self.line("G92 E0", comment))
+        self._before_reset_e += self._written_e
         self._target_e = self._written_e = 0.0
+
+    def restart(self) -> None:
+        """Write ``G92 E0`` and forget the feed and Z: the lines from here on depend on
+        nothing written before them, so they can be written apart and put after other lines
+        (:meth:`extend`)."""
+        self.reset_e("E restarts: the lines from here were written on their own")
+        self._feed = self._z = None
+
+    def extend(self, other: GcodeWriter) -> None:
+        """Put the lines of ``other`` (which began with :meth:`restart`) after these, and go on
+        from where it left E, F and Z."""
+        if other._relative != self._relative:
+            raise ValueError("cannot join relative-E lines to absolute-E lines")
+        self._lines += other._lines
+        self._before_reset_e += self._written_e + other._before_reset_e
+        self._target_e, self._written_e = other._target_e, other._written_e
+        self._feed, self._z = other._feed, other._z
 
     def _f(self, speed_mm_s: float) -> str:
         feed = round(speed_mm_s * 60.0, 3)

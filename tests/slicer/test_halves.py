@@ -1,4 +1,5 @@
-"""A big part's second half of layers, planned and ordered in a forked child, changes nothing."""
+"""A big part's second half of layers, planned, ordered and written in a forked child, changes
+nothing."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ from ipmcfab.slicer.halves import (
     FIRST_HALF_SHARE,
     SPLIT_MIN_BEAD_MM,
     Forked,
+    JoinedLayers,
     can_fork,
     pack_layers,
     split_layer,
@@ -106,6 +108,32 @@ def test_packed_layers_come_back_the_same_sharing_their_paths() -> None:
     assert unpack_layers(pack_layers([])) == []
 
 
+def _same_layers(a: LayerPaths, b: LayerPaths) -> bool:
+    return (
+        (a.index, a.top_z_mm, a.height_mm, a.hops) == (b.index, b.top_z_mm, b.height_mm, b.hops)
+        and all(
+            p.points.tobytes() == q.points.tobytes()
+            and p.widths.tobytes() == q.widths.tobytes()
+            and (p.role, p.closed) == (q.role, q.closed)
+            for p, q in zip(a.paths, b.paths, strict=True)
+        )
+        and [t.tobytes() for t in a.travels] == [t.tobytes() for t in b.travels]
+    )
+
+
+def test_joined_layers_unpack_the_second_half_once_when_first_read() -> None:
+    rng = np.random.default_rng(3)
+    first = [_layer(rng, i) for i in range(4)]
+    rest = [_layer(rng, i) for i in range(4, 9)]
+    joined = JoinedLayers(first, pack_layers(rest))
+    assert len(joined) == 9
+    assert "_all" not in vars(joined)  # the length needs no unpacking
+    last = joined[-1]
+    assert joined[0] is first[0] and joined[8] is last  # unpacked once, then kept
+    assert all(_same_layers(a, b) for a, b in zip(rest, joined[4:], strict=True))
+    assert [lp.index for lp in joined] == list(range(9))
+
+
 MATERIAL, PRINTER = load_material("xr-resin"), load_printer("ipmc-printer")
 
 
@@ -145,5 +173,8 @@ def test_the_gcode_is_the_same_with_or_without_the_child(monkeypatch: pytest.Mon
     both = slice_part(sphere, MATERIAL, PRINTER, settings, threads=2)
     assert children == [can_fork()]  # a child planned and ordered it, where one can be forked
     assert alone.gcode == both.gcode
-    assert [len(lp.paths) for lp in alone.layers] == [len(lp.paths) for lp in both.layers]
+    assert len(alone.layers) == len(both.layers)
+    assert all(_same_layers(a, b) for a, b in zip(alone.layers, both.layers, strict=True))
+    # the second half written once, on its own, and put after the first
+    assert both.gcode.count("G92 E0 ; E restarts") == 1
     assert alone.stats == both.stats and alone.filament_mm == both.filament_mm

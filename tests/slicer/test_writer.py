@@ -125,6 +125,18 @@ class Oracle:
             relative, target, written, feed, z,
         )  # fmt: skip
         self.lines: list[str] = []
+        self.before_restart = 0.0  # filament written before the last restart
+
+    @property
+    def filament(self) -> float:
+        return self.before_restart + self.written
+
+    def restart(self) -> None:
+        """G92 E0, and nothing known of the feed or Z: as if a new file began here."""
+        self.lines.append("G92 E0 ; E restarts: the lines from here were written on their own")
+        self.before_restart += self.written
+        self.target = self.written = 0.0
+        self.feed = self.z = None
 
     def _f(self, speed_mm_s: float) -> str:
         f = round(speed_mm_s * 60.0, 3)
@@ -312,10 +324,14 @@ def write_by_oracle(
     material: Material,
     printer: Printer,
     settings: SliceSettings,
+    restart_at: int | None = None,
 ) -> tuple[str, float, tuple[float, float, dict[str, float], float]]:
     """The layers' lines (from the first ``;LAYER:`` to the end's lift) written travel by
     travel and move by move, the filament the file pushes, and the statistics reckoned a
-    layer at a time (part volume, highest flow, length per role, travel length)."""
+    layer at a time (part volume, highest flow, length per role, travel length).
+
+    restart_at : the layers from this one on are written as a file of their own would be
+    (E, feed and Z restarted) and their statistics reckoned on their own, then added."""
     from ipmcfab.slicer.program import END_LIFT_MM, RETRACT_MIN_MM, ProgramWriter
 
     first = layers[0]
@@ -325,7 +341,14 @@ def write_by_oracle(
     o = oracle_of(program.w)
     p = material.printing
     travel_mm = 0.0
-    for i, lp in enumerate(layers):
+    done: list[tuple[PathByPath, float]] = []  # the statistics of the layers before a restart
+    for i, lp in enumerate([*layers, None]):
+        if i == restart_at:
+            done.append((moves_of, travel_mm))
+            moves_of, travel_mm = PathByPath(material, printer, 0.0, 0.0), 0.0
+            o.restart()
+        if lp is None:  # after the last layer
+            break
         z = lp.top_z_mm
         o.lines += [f";LAYER:{i}", f";Z:{z:.4f} HEIGHT:{lp.height_mm:.4f}"]
         o.g0_z(z, Z_SPEED_MM_S)
@@ -359,13 +382,16 @@ def write_by_oracle(
                 o.g1(x, y, e, v)
     o.lines.append(";TYPE:end")
     o.g0_z(min(layers[-1].top_z_mm + END_LIFT_MM, printer.build_z_mm), Z_SPEED_MM_S)
-    stats = (
-        moves_of.volume - program.prime_volume,
-        moves_of.max_flow,
-        moves_of.length_mm,
-        travel_mm,
-    )
-    return "\n".join(o.lines), o.written, stats
+    parts = [*done, (moves_of, travel_mm)]
+    volume, travel = 0.0, 0.0
+    for part, part_travel in parts:  # added in file order
+        volume, travel = volume + part.volume, travel + part_travel
+    laid = {r: 0.0 for r in ROLES}
+    for part, _ in parts:
+        laid = {r: laid[r] + part.length_mm[r] for r in ROLES}
+    flow = max(part.max_flow for part, _ in parts)
+    stats = (volume - program.prime_volume, flow, laid, travel)
+    return "\n".join(o.lines), o.filament, stats
 
 
 def layers_part(text: str) -> str:
@@ -396,7 +422,8 @@ def test_layers_written_in_bulk_are_the_layers_written_line_by_line(
     """ProgramWriter (layers in batches, travels and moves formatted at once) against the
     oracle, on random layers: travels of no length, short ones, routes of several legs,
     lifted ones, retractions, a layer with no path, a travel speed equal to the print speed
-    (then no travel writes F after the first), batches of a few moves or of everything."""
+    (then no travel writes F after the first), batches of a few moves or of everything, and
+    the last layers written on their own and followed (none of them, too)."""
     from ipmcfab.slicer import program
 
     material = load_material("xr-resin")
@@ -417,13 +444,17 @@ def test_layers_written_in_bulk_are_the_layers_written_line_by_line(
         lp = synthetic_layer(i, z, data, at)
         layers.append(lp)
         at = (float(lp.paths[-1].end[0]), float(lp.paths[-1].end[1]))
-    expected, filament, stats = write_by_oracle(layers, material, printer, chosen)
+    # the layers from ``restart`` on written on their own, as a forked child writes them
+    restart = data.draw(st.none() | st.integers(1, len(layers)))
+    expected, filament, stats = write_by_oracle(layers, material, printer, chosen, restart)
     saved = program.BATCH_MOVES
     program.BATCH_MOVES = batch
     try:
         pw = program.ProgramWriter("o", material, printer, chosen, (0.2, 0.2))
-        for lp in layers:
+        for lp in layers[:restart]:
             pw.layer(lp)
+        if restart is not None:
+            pw.follow(program.write_layers(layers[restart:], material, printer, chosen))
         out = pw.finish()
     finally:
         program.BATCH_MOVES = saved
@@ -482,3 +513,33 @@ def test_a_sliced_part_is_written_as_the_oracle_writes_it(
     assert any(len(t) > 2 for lp in result.layers for t in lp.travels)
     bare = [b for a, b in pairwise(lines) if a.startswith("G1 X") and b.startswith("G0 X")]
     assert any(" F" not in line for line in bare) == travel_as_print
+
+
+@pytest.mark.parametrize("relative_e", [True, False])
+def test_a_part_planned_in_halves_is_written_as_the_oracle_writes_it(
+    relative_e: bool, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A sphere big enough to be planned in two halves: its second half is written on its own
+    (in the forked child, where there is one) and put after the first, which is the oracle's
+    file restarted at the split layer, statistics and all."""
+    from ipmcfab.slicer import pipeline, slice_part
+    from ipmcfab.slicer.halves import split_layer
+
+    splits: list[int | None] = []
+
+    def recorded(regions: list, width_mm: float) -> int | None:  # type: ignore[type-arg]
+        splits.append(split_layer(regions, width_mm))
+        return splits[-1]
+
+    monkeypatch.setattr(pipeline, "split_layer", recorded)
+    material, printer = load_material("xr-resin"), load_printer("ipmc-printer")
+    chosen = SliceSettings(layer_height_mm=0.2, relative_e=relative_e)
+    sphere = trimesh.creation.icosphere(subdivisions=4, radius=8.0)
+    result = slice_part(sphere, material, printer, chosen)
+    assert len(splits) == 1 and splits[0] is not None
+    layers = list(result.layers)
+    expected, filament, stats = write_by_oracle(layers, material, printer, chosen, splits[0])
+    assert layers_part(result.gcode) == expected
+    assert result.filament_mm == filament
+    s = result.stats
+    assert (result.extruded_volume_mm3, s.max_flow_mm3_s, s.length_mm, s.travel_mm) == stats
