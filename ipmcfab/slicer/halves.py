@@ -41,6 +41,7 @@ __all__ = [
     "JoinedLayers",
     "SPLIT_MIN_BEAD_MM",
     "FIRST_HALF_SHARE",
+    "LAYER_WORK_MM",
 ]
 
 T = TypeVar("T")
@@ -53,20 +54,31 @@ T = TypeVar("T")
 SPLIT_MIN_BEAD_MM = 250.0
 
 
-#: Share of the section area in the first half, which this process plans, orders and writes
-#: while the child does the same with the rest (and then packs its paths and hands them back).
-#: measured, featuretype.STL at 0.1 mm, slice_part, 5 fresh processes each on this 2-core
-#: machine: 0.42 -> 2.33 s, 0.46 -> 2.07 s, 0.50 -> 2.14 s (medians). assumption: what
-#: balances that part balances others (the halves' work follows their area).
+#: Planning and ordering a layer costs about as much as this much bead (mm) on top of its
+#: own bead (area over width): the work per layer that does not grow with its area. measured,
+#: slice_part on a coarse 30 mm cone (every layer distinct, half its area in the lowest fifth
+#: of its layers), medians of 3: 0.253 s with 0, 0.209 s with 1000, 0.198 s with 3000, 0.212 s
+#: with 10000; the 20 mm sphere, an 8/3 mm torus and featuretype.STL the same with 0 and 1000
+#: within this machine's noise. assumption: 1000 mm, the smallest value that helps the cone.
+LAYER_WORK_MM = 1000.0
+
+
+#: Share of the work (bead, and :data:`LAYER_WORK_MM` a layer) in the first half, which this
+#: process plans, orders and writes while the child does the same with the rest (and then
+#: packs its paths and hands them back). measured, featuretype.STL at 0.1 mm, slice_part in 5
+#: fresh processes each, medians: 0.42 -> 2.33 s, 0.46 -> 2.07 s, 0.50 -> 2.14 s (with no
+#: work per layer; with 1000 mm, 2.04 s against 2.04 s). assumption: what balances that part
+#: balances others.
 FIRST_HALF_SHARE = 0.46
 
 
 def split_layer(regions: Sequence[LayerRegions], width_mm: float) -> int | None:
     """The first layer of the second half, or None when splitting would not pay.
 
-    The first half holds :data:`FIRST_HALF_SHARE` of the section area, every layer counted:
-    ordering takes time in proportion to it, repeated or not (measured on featuretype.STL,
-    whose halves by distinct area took 0.86 and 1.60 s, in the ratio of their whole areas).
+    The first half holds :data:`FIRST_HALF_SHARE` of the work, every layer counted: its bead
+    (area over ``width_mm``) and :data:`LAYER_WORK_MM`. Ordering takes time in proportion to
+    the bead, repeated or not (measured on featuretype.STL, whose halves by distinct area took
+    0.86 and 1.60 s, in the ratio of their whole areas), and each layer costs some besides.
     Planning is done once per distinct section (a layer whose islands repeat an earlier
     layer's exactly is planned with it), and each half plans its own: the split pays when the
     bead (area over ``width_mm``) of the distinct sections, less that of the busier half's,
@@ -77,7 +89,8 @@ def split_layer(regions: Sequence[LayerRegions], width_mm: float) -> int | None:
     area = np.array([reg.area_mm2 for reg in regions])
     if area.sum() / width_mm < SPLIT_MIN_BEAD_MM:  # nothing to save: no need to compare sections
         return None
-    layer = int(np.searchsorted(np.cumsum(area), FIRST_HALF_SHARE * area.sum())) + 1
+    work = area / width_mm + LAYER_WORK_MM
+    layer = int(np.searchsorted(np.cumsum(work), FIRST_HALF_SHARE * work.sum())) + 1
     layer = min(max(layer, 1), len(regions) - 1)
     keys = [b"".join(shapely.to_wkb(np.array(r.islands, dtype=object)).tolist()) for r in regions]
 

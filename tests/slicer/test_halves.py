@@ -12,6 +12,7 @@ import trimesh
 from ipmcfab.slicer import SliceSettings, halves, pipeline, slice_part
 from ipmcfab.slicer.halves import (
     FIRST_HALF_SHARE,
+    LAYER_WORK_MM,
     SPLIT_MIN_BEAD_MM,
     Forked,
     JoinedLayers,
@@ -152,9 +153,14 @@ def test_only_parts_whose_halves_plan_less_are_split() -> None:
     sphere = _regions(trimesh.creation.icosphere(subdivisions=4, radius=10.0))
     layer = split_layer(sphere, 0.45)
     assert layer is not None and 0 < layer < len(sphere)
-    area = np.array([r.area_mm2 for r in sphere])
-    # the first half holds its share of the area, to within one layer's
-    assert abs(area[:layer].sum() - FIRST_HALF_SHARE * area.sum()) <= area.max()
+    work = np.array([r.area_mm2 / 0.45 + LAYER_WORK_MM for r in sphere])
+    # the first half holds its share of the work, to within one layer's
+    assert abs(work[:layer].sum() - FIRST_HALF_SHARE * work.sum()) <= work.max()
+    # a cone's layers cost alike whatever their area: it is split higher than its area's share
+    cone = _regions(trimesh.creation.cone(radius=15.0, height=20.0, sections=32))
+    at = split_layer(cone, 0.45)
+    area = np.array([r.area_mm2 for r in cone])
+    assert at is not None and area[:at].sum() > (FIRST_HALF_SHARE + 0.1) * area.sum()
 
 
 def test_the_gcode_is_the_same_with_or_without_the_child(monkeypatch: pytest.MonkeyPatch) -> None:
