@@ -69,6 +69,21 @@ class RepairLog(list[str]):
         self.changed = self.changed or changed
 
 
+def _may_be_stl(path: Path) -> bool:
+    """Whether ``path`` can hold an STL mesh: a binary one (its size is what the triangle count
+    after its 80-byte header says) or a text one (it begins with ``solid``).
+
+    Decided here, not left to trimesh: for bytes that are neither, trimesh guesses a text
+    encoding with an optional module, and what it then says depends on whether that module
+    is installed.
+    """
+    with path.open("rb") as f:
+        head = f.read(84)
+    if len(head) == 84 and path.stat().st_size == 84 + 50 * int.from_bytes(head[80:], "little"):
+        return True
+    return head.lstrip()[:5].lower() == b"solid"
+
+
 def load_mesh_file(path: str | Path) -> trimesh.Trimesh:
     """Read a mesh file as one trimesh (mm), faces in file order, nothing merged yet."""
     path = Path(path)
@@ -78,6 +93,11 @@ def load_mesh_file(path: str | Path) -> trimesh.Trimesh:
             f"{path}: unsupported mesh format {suffix!r}: use {', '.join(MESH_SUFFIXES)}"
         )
     input_file(path, "mesh file", MeshError)
+    if suffix == ".stl" and not _may_be_stl(path):
+        raise MeshError(
+            f"{path}: not a readable STL file (neither a binary nor a text mesh): re-export it "
+            "from the CAD program"
+        )
     if suffix == ".3mf":
         mesh = _join_items([mesh for _, mesh in read_threemf(path)], path)
     else:

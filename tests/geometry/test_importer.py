@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+import types
 from pathlib import Path
 
 import numpy as np
@@ -116,6 +118,26 @@ def test_unreadable_files_are_clear_errors(
     assert name in message and "\n" not in message
     if fragment != "cube":
         assert fragment in message
+
+
+def test_bytes_that_are_no_stl_are_refused_alike_with_an_encoding_guesser(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """trimesh guesses the encoding of such bytes with charset_normalizer when it is
+    installed (it comes with requests): the error must not depend on it."""
+    guesser = types.ModuleType("charset_normalizer")
+    guesser.detect = lambda data: {"encoding": "latin-1", "confidence": 1.0}  # type: ignore[attr-defined]
+    monkeypatch.setitem(sys.modules, "charset_normalizer", guesser)
+    path = tmp_path / "noise.stl"
+    path.write_bytes(bytes(range(256)) * 12)
+    with pytest.raises(MeshError, match="not a readable STL file"):
+        import_mesh(path)
+    # a real binary STL whose header happens to begin with "solid" is still read
+    box = trimesh.creation.box([1.0, 2.0, 3.0])
+    data = bytearray(trimesh.exchange.stl.export_stl(box))
+    data[:5] = b"solid"
+    path.write_bytes(bytes(data))
+    assert len(import_mesh(path).mesh.faces) == 12
 
 
 def test_flat_sheet_has_no_volume(tmp_path: Path) -> None:
