@@ -39,6 +39,7 @@ __all__ = [
     "pack_layers",
     "unpack_layers",
     "JoinedLayers",
+    "Packed",
     "SPLIT_MIN_BEAD_MM",
     "FIRST_HALF_SHARE",
     "LAYER_WORK_MM",
@@ -103,7 +104,7 @@ def split_layer(regions: Sequence[LayerRegions], width_mm: float) -> int | None:
     return layer if saved / width_mm >= SPLIT_MIN_BEAD_MM else None
 
 
-def pack_layers(layers: Sequence[LayerPaths]) -> dict[str, NDArray[Any]]:
+def pack_layers(layers: Sequence[LayerPaths]) -> Packed:
     """``layers`` as flat arrays; layers that share their paths (a repeated layer) share them
     in the arrays too."""
     slot_of: dict[int, int] = {}
@@ -136,7 +137,7 @@ def _stacked(arrays: list[NDArray[np.float64]]) -> NDArray[np.float64]:
     return np.concatenate(arrays) if arrays else np.empty((0, 2))
 
 
-def unpack_layers(packed: dict[str, NDArray[Any]]) -> list[LayerPaths]:
+def unpack_layers(packed: Packed) -> list[LayerPaths]:
     """The layers :func:`pack_layers` packed (a repeated layer's paths shared again)."""
     counts = packed["point_counts"]
     ends = np.cumsum(counts).tolist()
@@ -174,19 +175,26 @@ def unpack_layers(packed: dict[str, NDArray[Any]]) -> list[LayerPaths]:
     ]
 
 
-class JoinedLayers(Sequence[LayerPaths]):
-    """``first``, then the layers :func:`pack_layers` packed, unpacked when first read (the
-    G-code is written by then: the paths are needed only by who asks for them, a preview)."""
+#: A run of layers as :func:`pack_layers` packs them.
+Packed = dict[str, NDArray[Any]]
 
-    def __init__(self, first: Sequence[LayerPaths], packed: dict[str, NDArray[Any]]) -> None:
-        self._first, self._packed = tuple(first), packed
+
+class JoinedLayers(Sequence[LayerPaths]):
+    """``first``, then ``rest``: layers, or layers :func:`pack_layers` packed, which are
+    unpacked when first read (the G-code is written by then: the paths are needed only by who
+    asks for them, a preview)."""
+
+    def __init__(self, first: Sequence[LayerPaths], rest: Sequence[LayerPaths] | Packed) -> None:
+        self._first, self._rest = tuple(first), rest
 
     @cached_property
     def _all(self) -> tuple[LayerPaths, ...]:
-        return self._first + tuple(unpack_layers(self._packed))
+        rest = self._rest
+        return self._first + tuple(unpack_layers(rest) if isinstance(rest, dict) else rest)
 
     def __len__(self) -> int:
-        return len(self._first) + len(self._packed["index"])
+        rest = self._rest
+        return len(self._first) + len(rest["index"] if isinstance(rest, dict) else rest)
 
     @overload
     def __getitem__(self, i: int) -> LayerPaths: ...

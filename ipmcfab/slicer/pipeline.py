@@ -12,9 +12,9 @@ layer, and written as lines of its own, whether or not a child process did it.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 import shapely
@@ -25,7 +25,14 @@ from ipmcfab.errors import MeshError, PrintabilityError
 from ipmcfab.geometry.part import Part
 from ipmcfab.progress import ProgressCallback, report
 from ipmcfab.slicer.budget import check_budget
-from ipmcfab.slicer.halves import Forked, JoinedLayers, can_fork, pack_layers, split_layer
+from ipmcfab.slicer.halves import (
+    Forked,
+    JoinedLayers,
+    Packed,
+    can_fork,
+    pack_layers,
+    split_layer,
+)
 from ipmcfab.slicer.layers import slice_layers
 from ipmcfab.slicer.leftout import LeftOut, left_out
 from ipmcfab.slicer.meshes import SolidMesh
@@ -181,14 +188,18 @@ def _plan_and_order(
 
 @dataclass(frozen=True)
 class _SecondHalf:
-    """The second half as the child hands it back: its layers packed
-    (:func:`~ipmcfab.slicer.halves.pack_layers`), written, what of them is left out, and
-    how many of their travels are lifted."""
+    """The second half: its ordered layers (packed, from the child: :meth:`packed`), written
+    on their own, what of them is left out, and how many of their travels are lifted."""
 
-    packed: dict[str, NDArray[Any]]
+    layers: list[LayerPaths] | Packed
     written: WrittenLayers
     lost: _Lost
     hops: int
+
+    def packed(self) -> _SecondHalf:
+        """This half with its layers packed, to hand over to another process."""
+        layers = self.layers
+        return replace(self, layers=layers if isinstance(layers, dict) else pack_layers(layers))
 
 
 def _hops(layers: Sequence[LayerPaths]) -> int:
@@ -258,58 +269,47 @@ def slice_part(
             halves[k], settings, width, beads, each, position, report_to, len(regions)
         )
 
-    def second_half() -> _SecondHalf:  # in the child: planned, ordered, written and packed
-        rest, lost = half(1, None)
-        written = write_layers(rest, material, printer, settings)
-        return _SecondHalf(pack_layers(rest), written, lost, _hops(rest))
+    def second_half(report_to: ProgressCallback | None) -> _SecondHalf:
+        rest, lost = half(1, report_to)
+        return _SecondHalf(rest, write_layers(rest, material, printer, settings), lost, _hops(rest))
 
     program = ProgramWriter(name, material, printer, settings, first)
-    later = Forked(second_half) if fork else None
-    layer_paths: Sequence[LayerPaths]
+    # the child plans, orders and writes the second half while this process does the first
+    later = Forked(lambda: second_half(None).packed()) if fork else None
+    done: _SecondHalf | None = None
     try:
         planned, lost_layers = half(0, progress)
         if not strict:  # strict refuses before a layer is written
-            for lp in planned:  # while the child works on the second half
+            for lp in planned:
                 program.layer(lp)
             program.flush()
-        hops = _hops(planned)
-        layer_paths, written = planned, None
-        if later is not None:
-            done = later.result()
-            layer_paths, written = JoinedLayers(planned, done.packed), done.written
-            lost_layers += done.lost
-            hops += done.hops
-        elif len(halves) == 2:  # no child: the second half here, entered the same way
-            rest, more = half(1, progress)
-            layer_paths = planned + rest
-            lost_layers += more
-            hops += _hops(rest)
+        if len(halves) == 2:  # the child's, or with no child done here the same way
+            done = later.result() if later is not None else second_half(progress)
     finally:
         if later is not None:
             later.cancel()
+    if done is not None:
+        lost_layers += done.lost
     lost = left_out(lost_layers, beads[0], float(placed.volume))
     if lost is not None and strict:
         raise PrintabilityError(f"{lost.warning(name)} (refused: strict)", field="strict")
     if strict:
         for lp in planned:
             program.layer(lp)
-    if len(halves) == 2:  # written on their own, by the child or here
-        program.follow(
-            written
-            if written is not None
-            else write_layers(layer_paths[len(planned) :], material, printer, settings)
-        )
+    if done is not None:
+        program.follow(done.written)
     if program.paths == 0:
         raise PrintabilityError(
             f"part {name} has nothing to print: every feature is narrower than the "
             f"{beads[0]:g} mm minimum bead (min_bead_width_mm)"
         )
     out = program.finish(lost)
+    layer_paths = tuple(planned) if done is None else JoinedLayers(planned, done.layers)
     stats = SliceStats(
         layers=len(layer_paths),
         length_mm=out.length_mm,
         travel_mm=out.travel_mm,
-        hops=hops,
+        hops=_hops(planned) + (done.hops if done is not None else 0),
         max_flow_mm3_s=out.max_flow_mm3_s,
         top_area_mm2=float(sum(r.top.area for r in regions)),
         bottom_area_mm2=float(sum(r.bottom.area for r in regions)),
@@ -317,7 +317,7 @@ def slice_part(
     return SliceResult(
         name=name,
         gcode=out.gcode,
-        layers=layer_paths if isinstance(layer_paths, JoinedLayers) else tuple(layer_paths),
+        layers=layer_paths,
         solid=placed,
         offset_mm=offset,
         extruded_volume_mm3=out.part_volume_mm3,

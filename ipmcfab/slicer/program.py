@@ -412,15 +412,11 @@ class _Layers:
 
     def __init__(self, em: _Emitter, printing: PrintProperties, z_hop_mm: float) -> None:
         self.em, self.p, self.z_hop_mm = em, printing, z_hop_mm
-        self.count = 0
-        self.paths = 0
-        self.top_z_mm: float | None = None
         self._pending: list[tuple[LayerPaths, _PathArrays]] = []
         self._pending_moves = 0
 
     def add(self, layer: LayerPaths) -> None:
         """Add the next layer (printer coordinates, mm)."""
-        z = float(layer.top_z_mm)
         if layer.paths:
             arrays = self.em._path_arrays(layer.paths)
             self._pending.append((layer, arrays))
@@ -430,10 +426,7 @@ class _Layers:
         else:
             self.flush()
             self.em.w.raw(_head(layer))
-            self.em.w.move_z(z, Z_SPEED_MM_S)
-        self.count += 1
-        self.paths += len(layer.paths)
-        self.top_z_mm = z
+            self.em.w.move_z(float(layer.top_z_mm), Z_SPEED_MM_S)
 
     def flush(self) -> None:
         """Write the layers added and not yet written."""
@@ -505,12 +498,12 @@ def write_layers(
     block.flush()
     return WrittenLayers(
         w,
-        block.count,
-        block.paths,
-        block.top_z_mm,
+        len(layers),
+        sum(len(lp.paths) for lp in layers),
+        float(layers[-1].top_z_mm) if layers else None,
         em.volume,
         em.max_flow,
-        em.length_mm,
+        dict(em.length_mm),
         em.travel_mm,
     )
 

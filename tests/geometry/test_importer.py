@@ -137,7 +137,7 @@ def test_bytes_that_are_no_stl_are_refused_alike_with_an_encoding_guesser(
     data = bytearray(trimesh.exchange.stl.export_stl(box))
     data[:5] = b"solid"
     path.write_bytes(bytes(data))
-    assert len(import_mesh(path).mesh.faces) == 12
+    assert len(import_mesh(path).mesh.faces) == len(box.faces)
 
 
 def test_flat_sheet_has_no_volume(tmp_path: Path) -> None:

@@ -127,12 +127,14 @@ def test_joined_layers_unpack_the_second_half_once_when_first_read() -> None:
     first = [_layer(rng, i) for i in range(4)]
     rest = [_layer(rng, i) for i in range(4, 9)]
     joined = JoinedLayers(first, pack_layers(rest))
-    assert len(joined) == 9
+    assert len(joined) == len(first) + len(rest)
     assert "_all" not in vars(joined)  # the length needs no unpacking
     last = joined[-1]
-    assert joined[0] is first[0] and joined[8] is last  # unpacked once, then kept
+    assert joined[0] is first[0] and joined[len(joined) - 1] is last  # unpacked once, kept
     assert all(_same_layers(a, b) for a, b in zip(rest, joined[4:], strict=True))
-    assert [lp.index for lp in joined] == list(range(9))
+    assert [lp.index for lp in joined] == [lp.index for lp in first + rest]
+    # layers not packed (no child) join the same way
+    assert all(_same_layers(a, b) for a, b in zip(JoinedLayers(first, rest), joined, strict=True))
 
 
 MATERIAL, PRINTER = load_material("xr-resin"), load_printer("ipmc-printer")
@@ -156,11 +158,12 @@ def test_only_parts_whose_halves_plan_less_are_split() -> None:
     work = np.array([r.area_mm2 / 0.45 + LAYER_WORK_MM for r in sphere])
     # the first half holds its share of the work, to within one layer's
     assert abs(work[:layer].sum() - FIRST_HALF_SHARE * work.sum()) <= work.max()
-    # a cone's layers cost alike whatever their area: it is split higher than its area's share
+    # a cone's layers cost alike whatever their area: it is split higher than its area's
+    # share (which, with no work per layer, it would hold to within one layer's area)
     cone = _regions(trimesh.creation.cone(radius=15.0, height=20.0, sections=32))
     at = split_layer(cone, 0.45)
     area = np.array([r.area_mm2 for r in cone])
-    assert at is not None and area[:at].sum() > (FIRST_HALF_SHARE + 0.1) * area.sum()
+    assert at is not None and area[:at].sum() > FIRST_HALF_SHARE * area.sum() + area.max()
 
 
 def test_the_gcode_is_the_same_with_or_without_the_child(monkeypatch: pytest.MonkeyPatch) -> None:
